@@ -1,0 +1,7 @@
+/* One function per command, src/cli/<command>.c. */
+#pragma once
+#include <petsc.h>
+
+PetscErrorCode FNCommandGenerate(void);
+PetscErrorCode FNCommandEnergy(void);
+PetscErrorCode FNCommandExport(void);

@@ -1,0 +1,64 @@
+/* The network: nodes, fibrils (chains of segments), cross-links, grips.
+   Units: µm for lengths everywhere (model.md). */
+#pragma once
+#include <petsc.h>
+
+/* Grip membership of a node. */
+typedef enum { FN_GRIP_FREE = 0, FN_GRIP_FIXED = 1, FN_GRIP_MOVING = 2 } FNGrip;
+
+/* A cross-link: four springs between the neighbours of two centre nodes
+   (model.md, energy term 4). */
+#define FN_LINK_SPRINGS 4
+
+typedef struct {
+  PetscReal  box[3]; /* Lx, Ly, Lz; loading along y */
+  PetscInt   n_nodes;
+  PetscReal *x;      /* 3 per node: current positions */
+  PetscInt  *fibril; /* fibril index of each node */
+  PetscInt  *grip;   /* FNGrip of each node */
+  PetscInt   n_fibrils;
+
+  PetscInt   n_segments;
+  PetscInt  *segment;      /* 2 per segment: its node indices */
+  PetscReal *segment_rest; /* rest length per segment */
+
+  PetscInt   n_links;
+  PetscInt  *link_centre; /* 2 per link: centre nodes i (fibril A), j (fibril B) */
+  PetscInt  *link_spring; /* 2*FN_LINK_SPRINGS per link: node pairs of its springs */
+  PetscReal *link_rest;   /* FN_LINK_SPRINGS per link: rest lengths */
+
+  /* Derived from the segments by FNNetworkFinalize(): one bending term per node
+     joined to exactly two segments of its fibril. */
+  PetscInt  n_bends;
+  PetscInt *bend; /* 3 per bend: previous, middle, next node */
+} FNNetwork_s;
+typedef FNNetwork_s *FNNetwork;
+
+PetscErrorCode FNNetworkCreate(FNNetwork *net);
+/* Each allocates one part of the network, zeroed, and sets its count. */
+PetscErrorCode FNNetworkAllocateNodes(FNNetwork net, PetscInt n_nodes);
+PetscErrorCode FNNetworkAllocateSegments(FNNetwork net, PetscInt n_segments);
+PetscErrorCode FNNetworkAllocateLinks(FNNetwork net, PetscInt n_links);
+PetscErrorCode FNNetworkFinalize(FNNetwork net);
+PetscErrorCode FNNetworkDestroy(FNNetwork *net);
+
+/* Grip geometry derived from grip membership: the gauge length L0 is the gap
+   between the highest fixed-grip node and the lowest moving-grip node. */
+PetscErrorCode FNNetworkGaugeLength(FNNetwork net, PetscReal *L0);
+/* Fraction of nodes in the connected cluster (segments and link springs) that
+   joins the fixed grip to the moving grip; 0 when none does. */
+PetscErrorCode FNNetworkSpanningFraction(FNNetwork net, PetscReal *fraction);
+/* Prints counts, volume fraction, density profiles and spanning fraction. */
+PetscErrorCode FNNetworkReport(FNNetwork net, PetscViewer viewer);
+
+/* Generation from options (-fibrils, -box, -link_dist, -link_prob, -seed, ...). */
+PetscErrorCode FNNetworkGenerate(MPI_Comm comm, FNNetwork *net);
+
+/* The network file (README documents the format). */
+PetscErrorCode FNNetworkWrite(FNNetwork net, const char path[]);
+PetscErrorCode FNNetworkRead(MPI_Comm comm, const char path[], FNNetwork *net);
+/* -net FILE if given, otherwise a generated network. */
+PetscErrorCode FNNetworkFromOptions(MPI_Comm comm, FNNetwork *net);
+
+/* LAMMPS data file and input scripts for the same model. */
+PetscErrorCode FNNetworkExportLammps(FNNetwork net, const char dir[]);

@@ -1,0 +1,157 @@
+/* Energy terms: one file each in src/terms/, all filling the same table of
+   operations; src/terms/register.c lists them. A term sees all node positions
+   x (3 per node, µm) and adds into the gradient (µN) and Hessian (µN/µm).
+   Energies are in pJ. The energy is a pure function of positions. */
+#pragma once
+#include <petsc.h>
+#include "fibrilnet/network.h"
+
+typedef struct _p_FNTerm *FNTerm;
+
+/* Where a term writes Hessian values: for element e and its node pair (a,b),
+   base[(e*npe + a)*npe + b] is the index in values[] of the block's (0,0)
+   entry, or -1 when either node is prescribed; a block's rows are stride[node a]
+   apart (scalar CSR with 3x3 blocks, see src/solve/energy.c). */
+typedef struct {
+  PetscInt        npe;
+  const PetscInt *element;
+  const PetscInt *base;
+  const PetscInt *stride;
+  PetscReal      *values;
+} FNHessianTarget;
+
+typedef struct {
+  /* Reads the term's options and sets its elements. */
+  PetscErrorCode (*setup)(FNTerm term);
+  /* For terms whose elements depend on positions (repulsion): refresh them;
+   *changed says whether the element list, and so the Hessian pattern, changed. */
+  PetscErrorCode (*update)(FNTerm term, const PetscReal *x, PetscBool *changed);
+  /* Adds the energy to *energy and, when gradient is not NULL, its gradient. */
+  PetscErrorCode (*energy)(FNTerm term, const PetscReal *x, PetscReal *energy, PetscReal *gradient);
+  /* Adds the exact Hessian of every element into the target. */
+  PetscErrorCode (*hessian)(FNTerm term, const PetscReal *x, const FNHessianTarget *target);
+  /* Per element: energy (pJ) and strain (dimensionless; deflection angle in
+     radians for bending, overlap (σ-r)/σ for repulsion). */
+  PetscErrorCode (*element_state)(FNTerm term, const PetscReal *x, PetscReal *energy, PetscReal *strain);
+  PetscErrorCode (*view)(FNTerm term, PetscViewer viewer);
+  /* Frees what data holds (may be NULL); data itself is freed by FNTermDestroy(). */
+  PetscErrorCode (*destroy)(FNTerm term);
+} FNTermOps;
+
+struct _p_FNTerm {
+  char      name[32];
+  FNTermOps ops;
+  FNNetwork net;
+  PetscInt  npe; /* nodes per element */
+  PetscInt  n_elements;
+  PetscInt *element; /* npe node indices per element */
+  PetscBool owns_elements;
+  void     *data;
+};
+
+/* Registered terms, in the order they are evaluated and reported. */
+PetscErrorCode FNTermNames(PetscInt *n, const char *const **names);
+PetscErrorCode FNTermCreate(const char name[], FNNetwork net, FNTerm *term);
+PetscErrorCode FNTermDestroy(FNTerm *term);
+
+PetscErrorCode FNTermCreate_Stretch(FNTerm term);
+PetscErrorCode FNTermCreate_Bend(FNTerm term);
+PetscErrorCode FNTermCreate_Repulsion(FNTerm term);
+PetscErrorCode FNTermCreate_Link(FNTerm term);
+
+/* Material parameters shared by generation and terms, from options. */
+typedef struct {
+  PetscReal fibril_modulus;  /* E, MPa */
+  PetscReal fibril_diameter; /* d, µm */
+  PetscReal segment_length;  /* a, µm */
+} FNFibrilMaterial;
+PetscErrorCode FNFibrilMaterialFromOptions(FNFibrilMaterial *m);
+
+/* k_f = π E d²/(4a) (N/m) and K = 3π E d⁴/(64a) (pJ), unless given directly. */
+typedef struct {
+  PetscReal k_stretch, k_bend;
+} FNFibrilStiffness;
+PetscErrorCode FNFibrilStiffnessFromOptions(FNFibrilStiffness *s);
+
+/* Link springs: linear (k1), or bilinear: k1 up to strain ε₁, k2 above, force continuous. */
+typedef enum { FN_LINK_LINEAR, FN_LINK_BILINEAR } FNLinkLaw;
+extern const char *const FNLinkLaws[];
+typedef struct {
+  FNLinkLaw law;
+  PetscReal k1, k2, strain1;
+} FNLinkParameters;
+PetscErrorCode FNLinkParametersFromOptions(FNLinkParameters *p);
+/* φ(r), φ'(r), φ''(r) of one link spring of rest length b. */
+void FNLinkPotential(const FNLinkParameters *p, PetscReal b, PetscReal r, PetscReal *phi, PetscReal *dphi, PetscReal *d2phi);
+
+typedef enum { FN_REPULSION_WCA, FN_REPULSION_CUT } FNRepulsionForm;
+extern const char *const FNRepulsionForms[];
+typedef struct {
+  FNRepulsionForm form;
+  PetscReal       epsilon; /* pJ */
+  PetscReal       sigma;   /* µm */
+} FNRepulsionParameters;
+PetscErrorCode FNRepulsionParametersFromOptions(FNRepulsionParameters *p);
+/* Distance beyond which the repulsion vanishes: 2^(1/6)σ (WCA) or σ (cut). */
+PetscReal FNRepulsionRange(const FNRepulsionParameters *p);
+/* φ(r), φ'(r), φ''(r) of the repulsion for r below its range. */
+void FNRepulsionPotential(const FNRepulsionParameters *p, PetscReal r, PetscReal *phi, PetscReal *dphi, PetscReal *d2phi);
+
+/* Kernels shared by all central pair interactions φ(|x_q - x_p|). */
+static inline void FNPairAddGradient(const PetscReal d[3], PetscReal r, PetscReal dphi, PetscReal *g, PetscInt p, PetscInt q)
+{
+  for (PetscInt k = 0; k < 3; k++) {
+    const PetscReal f = dphi * d[k] / r;
+    g[3 * p + k] -= f;
+    g[3 * q + k] += f;
+  }
+}
+
+/* Local 6x6 Hessian [K -K; -K K], K = φ'' n n^T + (φ'/r)(I - n n^T). */
+static inline void FNPairLocalHessian(const PetscReal d[3], PetscReal r, PetscReal dphi, PetscReal d2phi, PetscReal local[36])
+{
+  const PetscReal t = dphi / r;
+  for (PetscInt a = 0; a < 3; a++) {
+    for (PetscInt b = 0; b < 3; b++) {
+      const PetscReal nn         = d[a] * d[b] / (r * r);
+      const PetscReal K          = d2phi * nn + t * ((a == b ? 1.0 : 0.0) - nn);
+      local[a * 6 + b]           = K;
+      local[(a + 3) * 6 + b + 3] = K;
+      local[a * 6 + b + 3]       = -K;
+      local[(a + 3) * 6 + b]     = -K;
+    }
+  }
+}
+
+/* Adds element e's local (3 npe)^2 Hessian, row-major, into the target. */
+static inline void FNHessianAddElement(const FNHessianTarget *t, PetscInt e, const PetscReal *local)
+{
+  const PetscInt n = t->npe, m = 3 * n;
+  for (PetscInt a = 0; a < n; a++) {
+    const PetscInt s = t->stride[t->element[e * n + a]];
+    for (PetscInt b = 0; b < n; b++) {
+      const PetscInt base = t->base[(e * n + a) * n + b];
+      if (base < 0) continue;
+      for (PetscInt i = 0; i < 3; i++)
+        for (PetscInt j = 0; j < 3; j++) t->values[base + i * s + j] += local[(3 * a + i) * m + 3 * b + j];
+    }
+  }
+}
+
+/* Separation d = x_q - x_p and its length; errors out on coincident nodes,
+   whose direction (and so force) is undefined. */
+PetscErrorCode FNSeparation(const PetscReal *x, PetscInt p, PetscInt q, PetscReal d[3], PetscReal *r);
+
+/* Terms made of central pair interactions (stretch, link, repulsion) share one
+   implementation: their data starts with an FNPairTerm giving φ(r) per element
+   and a reference length per element for the reported strain (r - ref)/ref;
+   these three functions then serve as the term's operations. */
+typedef void (*FNPairPotential)(const void *ctx, PetscInt e, PetscReal r, PetscReal *phi, PetscReal *dphi, PetscReal *d2phi);
+typedef struct {
+  FNPairPotential  potential;
+  const PetscReal *reference; /* per element, or NULL for reference_all */
+  PetscReal        reference_all;
+} FNPairTerm;
+PetscErrorCode FNPairTermEnergy(FNTerm term, const PetscReal *x, PetscReal *energy, PetscReal *gradient);
+PetscErrorCode FNPairTermHessian(FNTerm term, const PetscReal *x, const FNHessianTarget *target);
+PetscErrorCode FNPairTermElementState(FNTerm term, const PetscReal *x, PetscReal *energy, PetscReal *strain);

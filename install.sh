@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# Installs what fibrilnet needs from Debian's packages (run as root), only if
+# something is missing: PETSc 3.18, CHOLMOD, METIS, OpenBLAS (the reference
+# BLAS makes CHOLMOD many times slower), gnuplot for plots, LAMMPS for
+# comparisons, python3 for the independent reference in the tests.
+set -eu
+packages="make gcc pkg-config petsc-dev libsuitesparse-dev libmetis-dev libopenblas0-pthread gnuplot-nox lammps python3 bc"
+missing=""
+for p in $packages; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"
+done
+if [ -n "$missing" ]; then
+  echo "install.sh: installing$missing"
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -q
+  # shellcheck disable=SC2086
+  apt-get install -y -q --no-install-recommends $missing
+fi

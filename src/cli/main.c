@@ -1,0 +1,90 @@
+/* fibrilnet <command> [PETSc options] */
+#include "fibrilnet.h"
+
+static const char help[] = "fibrilnet: quasi-static tensile tests of cross-linked collagen fibril networks.\n"
+                           "Usage: fibrilnet <command> [options]; commands: generate, energy, export.\n"
+                           "Units of every option and file: um (length), uN (force), pJ (energy), N/m (stiffness), MPa (stress).\n"
+                           "Run 'fibrilnet <command> -help' for the options of a command.\n";
+
+typedef struct {
+  const char *name;
+  PetscErrorCode (*run)(void);
+  const char *summary;
+} Command;
+
+static const Command commands[] = {
+    {"generate", FNCommandGenerate, "build a network and write it to a network file (-net_out)"},
+    {"energy", FNCommandEnergy, "print each energy term, the total and the gradient norm of a network (-net)"},
+    {"export", FNCommandExport, "write a network as LAMMPS data and input scripts (-out DIR)"},
+};
+
+/* Bad input is reported as one line on stderr; -fn_traceback gives PETSc's full trace. */
+static PetscErrorCode OneLineErrorHandler(MPI_Comm comm, int line, const char *fun, const char *file, PetscErrorCode n, PetscErrorType p, const char *mess, void *ctx)
+{
+  (void)comm;
+  (void)line;
+  (void)fun;
+  (void)file;
+  (void)ctx;
+  if (p == PETSC_ERROR_INITIAL) fprintf(stderr, "fibrilnet: %s\n", mess && mess[0] ? mess : "error");
+  return n;
+}
+
+/* An option typed on the command line but never read is most likely a typo:
+   say so. (Options files serve several commands, so their leftovers are not.) */
+static PetscErrorCode WarnUnusedOptions(int argc, char **argv)
+{
+  PetscInt n;
+  char   **names, **values;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscOptionsLeftGet(NULL, &n, &names, &values));
+  for (PetscInt i = 0; i < n; i++)
+    for (int a = 1; a < argc; a++)
+      if (argv[a][0] == '-' && !strcasecmp(argv[a] + 1, names[i])) {
+        fprintf(stderr, "fibrilnet: warning: option -%s was given but not used by this command (misspelled?)\n", names[i]);
+        break;
+      }
+  PetscCall(PetscOptionsLeftRestore(NULL, &n, &names, &values));
+  PetscFunctionReturn(0);
+}
+
+static void Usage(FILE *f)
+{
+  fprintf(f, "%s\n", help);
+  for (size_t c = 0; c < PETSC_STATIC_ARRAY_LENGTH(commands); c++) fprintf(f, "  %-9s %s\n", commands[c].name, commands[c].summary);
+}
+
+int main(int argc, char **argv)
+{
+  const Command *command = NULL;
+  PetscErrorCode ierr;
+  PetscBool      traceback = PETSC_FALSE;
+
+  if (argc < 2 || argv[1][0] == '-') {
+    Usage(argc < 2 ? stderr : stdout);
+    return argc < 2 ? 1 : 0;
+  }
+  for (size_t c = 0; c < PETSC_STATIC_ARRAY_LENGTH(commands); c++)
+    if (!strcmp(argv[1], commands[c].name)) command = &commands[c];
+  if (!command) {
+    fprintf(stderr, "fibrilnet: unknown command \"%s\"; expected one of generate, energy, export\n", argv[1]);
+    return 1;
+  }
+  /* The command name is not a PETSc option: drop it from argv. */
+  argv[1] = argv[0];
+  argc--;
+  argv++;
+  ierr = PetscInitialize(&argc, &argv, NULL, help);
+  if (ierr) return 1;
+  ierr = PetscOptionsGetBool(NULL, NULL, "-fn_traceback", &traceback, NULL);
+  if (!ierr && !traceback) ierr = PetscPushErrorHandler(OneLineErrorHandler, NULL);
+  if (!ierr) ierr = command->run();
+  if (!ierr) ierr = WarnUnusedOptions(argc, argv);
+  if (ierr) {
+    PetscFinalize();
+    return 1;
+  }
+  ierr = PetscFinalize();
+  return ierr ? 1 : 0;
+}

@@ -1,0 +1,262 @@
+/* The plain-text network file (format in README.md). Reading checks every
+   record and names the file line at fault; writing goes through a temporary
+   file and a rename, so an existing file is never left half-written. */
+#include "fibrilnet.h"
+#include <ctype.h>
+#include <errno.h>
+
+#define FN_NETFILE_HEADER "# fibrilnet network 1"
+
+typedef struct {
+  FILE       *file;
+  const char *path;
+  PetscInt    line_number;
+  char        line[4096];
+  char       *cursor;
+} Reader;
+
+/* Next line that is not a comment or blank; *found is false at end of file. */
+static PetscErrorCode NextLine(Reader *r, PetscBool *found)
+{
+  PetscFunctionBeginUser;
+  *found = PETSC_FALSE;
+  while (fgets(r->line, sizeof(r->line), r->file)) {
+    char *c = r->line;
+    r->line_number++;
+    PetscCheck(strchr(r->line, '\n') || feof(r->file), PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s:%" PetscInt_FMT ": line longer than %d characters", r->path, r->line_number, (int)sizeof(r->line) - 1);
+    r->line[strcspn(r->line, "\r\n")] = '\0';
+    while (*c == ' ' || *c == '\t') c++;
+    if (*c == '\0' || *c == '#') continue;
+    r->cursor = c;
+    *found    = PETSC_TRUE;
+    break;
+  }
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode ExpectLine(Reader *r, const char what[])
+{
+  PetscBool found;
+
+  PetscFunctionBeginUser;
+  PetscCall(NextLine(r, &found));
+  PetscCheck(found, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s:%" PetscInt_FMT ": file ends where %s was expected", r->path, r->line_number, what);
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode ReadReal(Reader *r, const char what[], PetscReal *value)
+{
+  char  *end;
+  double v;
+
+  PetscFunctionBeginUser;
+  errno = 0;
+  v     = strtod(r->cursor, &end);
+  PetscCheck(end != r->cursor && (*end == '\0' || isspace((unsigned char)*end)), PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s:%" PetscInt_FMT ": expected a number for %s, found \"%.20s\"", r->path, r->line_number, what, r->cursor);
+  PetscCheck(errno != ERANGE && !PetscIsInfOrNanReal((PetscReal)v), PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s:%" PetscInt_FMT ": %s is %g, expected a finite number", r->path, r->line_number, what, v);
+  r->cursor = end;
+  *value    = (PetscReal)v;
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode ReadInt(Reader *r, const char what[], PetscInt low, PetscInt high, PetscInt *value)
+{
+  char *end;
+  long  v;
+
+  PetscFunctionBeginUser;
+  errno = 0;
+  v     = strtol(r->cursor, &end, 10);
+  PetscCheck(end != r->cursor && (*end == '\0' || isspace((unsigned char)*end)) && errno != ERANGE, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s:%" PetscInt_FMT ": expected an integer for %s, found \"%.20s\"", r->path, r->line_number, what,
+             r->cursor);
+  PetscCheck(v >= low && v <= high, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s:%" PetscInt_FMT ": %s is %ld, expected %" PetscInt_FMT " to %" PetscInt_FMT, r->path, r->line_number, what, v, low, high);
+  r->cursor = end;
+  *value    = (PetscInt)v;
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode ExpectEndOfLine(Reader *r)
+{
+  PetscFunctionBeginUser;
+  while (isspace((unsigned char)*r->cursor)) r->cursor++;
+  PetscCheck(*r->cursor == '\0', PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s:%" PetscInt_FMT ": unexpected text \"%.20s\" at the end of the line", r->path, r->line_number, r->cursor);
+  PetscFunctionReturn(0);
+}
+
+/* "keyword <count>" */
+static PetscErrorCode ReadCount(Reader *r, const char keyword[], PetscInt *count)
+{
+  const size_t n = strlen(keyword);
+
+  PetscFunctionBeginUser;
+  PetscCall(ExpectLine(r, keyword));
+  PetscCheck(!strncmp(r->cursor, keyword, n) && isspace((unsigned char)r->cursor[n]), PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s:%" PetscInt_FMT ": expected \"%s <count>\", found \"%.20s\"", r->path, r->line_number, keyword, r->cursor);
+  r->cursor += n;
+  PetscCall(ReadInt(r, keyword, 0, PETSC_MAX_INT / 16, count));
+  PetscCall(ExpectEndOfLine(r));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode ReadPositiveLength(Reader *r, const char what[], PetscReal *value)
+{
+  PetscFunctionBeginUser;
+  PetscCall(ReadReal(r, what, value));
+  PetscCheck(*value > 0, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s:%" PetscInt_FMT ": %s is %g, expected a positive length", r->path, r->line_number, what, (double)*value);
+  PetscFunctionReturn(0);
+}
+
+/* Two nodes of one element must not coincide: the element's direction would be undefined. */
+static PetscErrorCode CheckDistinct(Reader *r, FNNetwork net, PetscInt p, PetscInt q, const char what[])
+{
+  PetscReal d2 = 0;
+
+  PetscFunctionBeginUser;
+  PetscCheck(p != q, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s:%" PetscInt_FMT ": %s joins node %" PetscInt_FMT " to itself", r->path, r->line_number, what, p);
+  for (PetscInt k = 0; k < 3; k++) d2 += PetscSqr(net->x[3 * p + k] - net->x[3 * q + k]);
+  PetscCheck(d2 > 0, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s:%" PetscInt_FMT ": %s joins nodes %" PetscInt_FMT " and %" PetscInt_FMT " at the same position (zero length)", r->path, r->line_number, what, p, q);
+  PetscFunctionReturn(0);
+}
+
+static int ComparePairs(const void *a, const void *b)
+{
+  const PetscInt *x = (const PetscInt *)a, *y = (const PetscInt *)b;
+  for (int k = 0; k < 2; k++)
+    if (x[k] != y[k]) return x[k] < y[k] ? -1 : 1;
+  return 0;
+}
+
+/* sorted[3*e] = (smaller node, larger node, line) for each element; duplicates are an error. */
+static PetscErrorCode CheckNoDuplicates(const char path[], PetscInt n, PetscInt *sorted, const char what[])
+{
+  PetscFunctionBeginUser;
+  qsort(sorted, (size_t)n, 3 * sizeof(PetscInt), ComparePairs);
+  for (PetscInt e = 1; e < n; e++)
+    PetscCheck(ComparePairs(&sorted[3 * e], &sorted[3 * (e - 1)]), PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s:%" PetscInt_FMT ": duplicate %s between nodes %" PetscInt_FMT " and %" PetscInt_FMT " (also on line %" PetscInt_FMT ")", path,
+               PetscMax(sorted[3 * e + 2], sorted[3 * e - 1]), what, sorted[3 * e], sorted[3 * e + 1], PetscMin(sorted[3 * e + 2], sorted[3 * e - 1]));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode ReadNetwork(Reader *r, FNNetwork net)
+{
+  PetscInt n_nodes, n_segments, n_links, *key, *segments_at_node;
+
+  PetscFunctionBeginUser;
+  PetscCall(ExpectLine(r, "box"));
+  PetscCheck(!strncmp(r->cursor, "box", 3) && isspace((unsigned char)r->cursor[3]), PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s:%" PetscInt_FMT ": expected \"box <Lx> <Ly> <Lz>\", found \"%.20s\"", r->path, r->line_number, r->cursor);
+  r->cursor += 3;
+  for (PetscInt k = 0; k < 3; k++) PetscCall(ReadPositiveLength(r, "a box side", &net->box[k]));
+  PetscCall(ExpectEndOfLine(r));
+  PetscCall(ReadCount(r, "fibrils", &net->n_fibrils));
+
+  PetscCall(ReadCount(r, "nodes", &n_nodes));
+  PetscCall(FNNetworkAllocateNodes(net, n_nodes));
+  for (PetscInt n = 0; n < n_nodes; n++) {
+    PetscCall(ExpectLine(r, "a node line"));
+    for (PetscInt k = 0; k < 3; k++) PetscCall(ReadReal(r, "a node coordinate", &net->x[3 * n + k]));
+    PetscCall(ReadInt(r, "the fibril index", 0, net->n_fibrils - 1, &net->fibril[n]));
+    PetscCall(ReadInt(r, "the grip (0 free, 1 fixed, 2 moving)", 0, 2, &net->grip[n]));
+    PetscCall(ExpectEndOfLine(r));
+  }
+
+  PetscCall(ReadCount(r, "segments", &n_segments));
+  PetscCall(FNNetworkAllocateSegments(net, n_segments));
+  PetscCall(PetscCalloc2(3 * PetscMax(n_segments, 1), &key, n_nodes, &segments_at_node));
+  for (PetscInt s = 0; s < n_segments; s++) {
+    PetscInt *seg = &net->segment[2 * s];
+    PetscCall(ExpectLine(r, "a segment line"));
+    PetscCall(ReadInt(r, "a segment node", 0, n_nodes - 1, &seg[0]));
+    PetscCall(ReadInt(r, "a segment node", 0, n_nodes - 1, &seg[1]));
+    PetscCall(ReadPositiveLength(r, "the segment rest length", &net->segment_rest[s]));
+    PetscCall(ExpectEndOfLine(r));
+    PetscCall(CheckDistinct(r, net, seg[0], seg[1], "the segment"));
+    PetscCheck(net->fibril[seg[0]] == net->fibril[seg[1]], PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED,
+               "%s:%" PetscInt_FMT ": the segment joins nodes %" PetscInt_FMT " and %" PetscInt_FMT " of different fibrils (%" PetscInt_FMT ", %" PetscInt_FMT ")", r->path, r->line_number, seg[0], seg[1], net->fibril[seg[0]], net->fibril[seg[1]]);
+    for (PetscInt side = 0; side < 2; side++)
+      PetscCheck(++segments_at_node[seg[side]] <= 2, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s:%" PetscInt_FMT ": node %" PetscInt_FMT " is in a third segment; fibrils must be chains", r->path, r->line_number, seg[side]);
+    key[3 * s]     = PetscMin(seg[0], seg[1]);
+    key[3 * s + 1] = PetscMax(seg[0], seg[1]);
+    key[3 * s + 2] = r->line_number;
+  }
+  PetscCall(CheckNoDuplicates(r->path, n_segments, key, "segment"));
+  PetscCall(PetscFree2(key, segments_at_node));
+
+  PetscCall(ReadCount(r, "links", &n_links));
+  PetscCall(FNNetworkAllocateLinks(net, n_links));
+  PetscCall(PetscMalloc1(3 * PetscMax(n_links, 1), &key));
+  for (PetscInt l = 0; l < n_links; l++) {
+    PetscInt *centre = &net->link_centre[2 * l];
+    PetscCall(ExpectLine(r, "a link line"));
+    PetscCall(ReadInt(r, "a link centre node", 0, n_nodes - 1, &centre[0]));
+    PetscCall(ReadInt(r, "a link centre node", 0, n_nodes - 1, &centre[1]));
+    PetscCheck(net->fibril[centre[0]] != net->fibril[centre[1]], PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s:%" PetscInt_FMT ": self-link: centre nodes %" PetscInt_FMT " and %" PetscInt_FMT " are on the same fibril %" PetscInt_FMT, r->path,
+               r->line_number, centre[0], centre[1], net->fibril[centre[0]]);
+    for (PetscInt k = 0; k < FN_LINK_SPRINGS; k++) {
+      PetscInt *spring = &net->link_spring[2 * (FN_LINK_SPRINGS * l + k)];
+      PetscCall(ReadInt(r, "a link spring node", 0, n_nodes - 1, &spring[0]));
+      PetscCall(ReadInt(r, "a link spring node", 0, n_nodes - 1, &spring[1]));
+      PetscCall(ReadPositiveLength(r, "a link spring rest length", &net->link_rest[FN_LINK_SPRINGS * l + k]));
+      PetscCall(CheckDistinct(r, net, spring[0], spring[1], "a link spring"));
+    }
+    PetscCall(ExpectEndOfLine(r));
+    key[3 * l]     = PetscMin(centre[0], centre[1]);
+    key[3 * l + 1] = PetscMax(centre[0], centre[1]);
+    key[3 * l + 2] = r->line_number;
+  }
+  PetscCall(CheckNoDuplicates(r->path, n_links, key, "link"));
+  PetscCall(PetscFree(key));
+  {
+    PetscBool more;
+    PetscCall(NextLine(r, &more));
+    PetscCheck(!more, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s:%" PetscInt_FMT ": unexpected text after the %" PetscInt_FMT " links: \"%.20s\"", r->path, r->line_number, n_links, r->cursor);
+  }
+  PetscCall(FNNetworkFinalize(net));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNNetworkRead(MPI_Comm comm, const char path[], FNNetwork *net)
+{
+  Reader r = {NULL, path, 0, "", NULL};
+
+  PetscFunctionBeginUser;
+  (void)comm;
+  r.file = fopen(path, "r");
+  PetscCheck(r.file, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "Cannot open network file %s: %s", path, strerror(errno));
+  PetscCall(FNNetworkCreate(net));
+  PetscCall(ReadNetwork(&r, *net));
+  fclose(r.file);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNNetworkWrite(FNNetwork net, const char path[])
+{
+  char  tmp[PETSC_MAX_PATH_LEN];
+  FILE *f;
+  int   failed;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscSNPrintf(tmp, sizeof(tmp), "%s.tmp", path));
+  f = fopen(tmp, "w");
+  PetscCheck(f, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "Cannot write network file %s: %s", tmp, strerror(errno));
+  fprintf(f, FN_NETFILE_HEADER "\n# units: um; grip 0 free, 1 fixed, 2 moving\n");
+  fprintf(f, "box %.17g %.17g %.17g\n", (double)net->box[0], (double)net->box[1], (double)net->box[2]);
+  fprintf(f, "fibrils %" PetscInt_FMT "\n", net->n_fibrils);
+  fprintf(f, "nodes %" PetscInt_FMT "\n", net->n_nodes);
+  for (PetscInt n = 0; n < net->n_nodes; n++) fprintf(f, "%.17g %.17g %.17g %" PetscInt_FMT " %" PetscInt_FMT "\n", (double)net->x[3 * n], (double)net->x[3 * n + 1], (double)net->x[3 * n + 2], net->fibril[n], net->grip[n]);
+  fprintf(f, "segments %" PetscInt_FMT "\n", net->n_segments);
+  for (PetscInt s = 0; s < net->n_segments; s++) fprintf(f, "%" PetscInt_FMT " %" PetscInt_FMT " %.17g\n", net->segment[2 * s], net->segment[2 * s + 1], (double)net->segment_rest[s]);
+  fprintf(f, "links %" PetscInt_FMT "\n", net->n_links);
+  for (PetscInt l = 0; l < net->n_links; l++) {
+    fprintf(f, "%" PetscInt_FMT " %" PetscInt_FMT, net->link_centre[2 * l], net->link_centre[2 * l + 1]);
+    for (PetscInt k = 0; k < FN_LINK_SPRINGS; k++) {
+      const PetscInt s = FN_LINK_SPRINGS * l + k;
+      fprintf(f, " %" PetscInt_FMT " %" PetscInt_FMT " %.17g", net->link_spring[2 * s], net->link_spring[2 * s + 1], (double)net->link_rest[s]);
+    }
+    fprintf(f, "\n");
+  }
+  failed = ferror(f);
+  failed |= fclose(f);
+  if (failed) remove(tmp);
+  PetscCheck(!failed, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "Writing network file %s failed: %s", tmp, strerror(errno));
+  PetscCheck(!rename(tmp, path), PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "Cannot rename %s to %s: %s", tmp, path, strerror(errno));
+  PetscFunctionReturn(0);
+}

@@ -1,0 +1,242 @@
+/* Assembly of the selected terms. The Hessian over free nodes is a SeqAIJ
+   matrix of 3x3 blocks: the row of free node i holds the sorted free nodes j
+   it interacts with, and each of its three scalar rows holds 3 entries per j.
+   At pattern build, every element block gets the index of its (0,0) value, so
+   assembly writes straight into the matrix's value array. */
+#include "fibrilnet.h"
+
+PetscErrorCode FNEnergyCreate(FNNetwork net, FNEnergy *energy)
+{
+  const char *const *names;
+  char              *chosen[FN_MAX_TERMS];
+  PetscInt           n_names, n_chosen = FN_MAX_TERMS;
+  PetscBool          given;
+  FNEnergy           e;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscNew(&e));
+  e->net = net;
+  PetscCall(FNTermNames(&n_names, &names));
+  PetscOptionsBegin(PETSC_COMM_WORLD, NULL, "Energy", NULL);
+  PetscCall(PetscOptionsStringArray("-terms", "Energy terms to include, comma-separated: stretch,bend,repulsion,link (default all)", NULL, chosen, &n_chosen, &given));
+  PetscOptionsEnd();
+  if (given) {
+    for (PetscInt c = 0; c < n_chosen; c++) {
+      for (PetscInt t = 0; t < e->n_terms; t++) PetscCheck(strcmp(chosen[c], e->term[t]->name), PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "-terms: \"%s\" is listed twice", chosen[c]);
+      PetscCall(FNTermCreate(chosen[c], net, &e->term[e->n_terms++]));
+      PetscCall(PetscFree(chosen[c]));
+    }
+  } else {
+    for (PetscInt t = 0; t < n_names; t++) PetscCall(FNTermCreate(names[t], net, &e->term[e->n_terms++]));
+  }
+  PetscCall(PetscMalloc1(net->n_nodes, &e->dof));
+  for (PetscInt n = 0; n < net->n_nodes; n++) e->dof[n] = n;
+  e->n_free = net->n_nodes;
+  *energy   = e;
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode DestroyPattern(FNEnergy e)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscFree2(e->row_start, e->column));
+  PetscCall(PetscFree(e->stride));
+  for (PetscInt t = 0; t < e->n_terms; t++) PetscCall(PetscFree(e->base[t]));
+  PetscCall(MatDestroy(&e->H));
+  e->pattern_valid = PETSC_FALSE;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNEnergyDestroy(FNEnergy *energy)
+{
+  PetscFunctionBeginUser;
+  if (!*energy) PetscFunctionReturn(0);
+  PetscCall(DestroyPattern(*energy));
+  for (PetscInt t = 0; t < (*energy)->n_terms; t++) PetscCall(FNTermDestroy(&(*energy)->term[t]));
+  PetscCall(PetscFree((*energy)->dof));
+  PetscCall(PetscFree(*energy));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNEnergySetPrescribed(FNEnergy e, const PetscBool *prescribed)
+{
+  PetscFunctionBeginUser;
+  e->n_free = 0;
+  for (PetscInt n = 0; n < e->net->n_nodes; n++) e->dof[n] = prescribed[n] ? -1 : e->n_free++;
+  PetscCall(DestroyPattern(e));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode UpdateTerms(FNEnergy e, const PetscReal *x)
+{
+  PetscFunctionBeginUser;
+  for (PetscInt t = 0; t < e->n_terms; t++) {
+    PetscBool changed = PETSC_FALSE;
+    if (!e->term[t]->ops.update) continue;
+    PetscCall(e->term[t]->ops.update(e->term[t], x, &changed));
+    if (changed) e->pattern_valid = PETSC_FALSE;
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNEnergyEvaluate(FNEnergy e, const PetscReal *x, PetscReal term_energy[], PetscReal *total, PetscReal *gradient)
+{
+  PetscFunctionBeginUser;
+  PetscCall(UpdateTerms(e, x));
+  if (gradient) PetscCall(PetscArrayzero(gradient, 3 * e->net->n_nodes));
+  *total = 0;
+  for (PetscInt t = 0; t < e->n_terms; t++) {
+    PetscReal value = 0;
+    PetscCall(e->term[t]->ops.energy(e->term[t], x, &value, gradient));
+    if (term_energy) term_energy[t] = value;
+    *total += value;
+  }
+  PetscFunctionReturn(0);
+}
+
+static int CompareInt(const void *a, const void *b)
+{
+  const PetscInt x = *(const PetscInt *)a, y = *(const PetscInt *)b;
+  return x < y ? -1 : x > y;
+}
+
+/* Node rows: every free node with itself and with each free node it shares an element with. */
+static PetscErrorCode BuildNodeRows(FNEnergy e)
+{
+  const PetscInt n = e->n_free;
+  PetscInt      *count, *fill, total;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscCalloc2(n + 1, &count, n + 1, &fill));
+  for (PetscInt i = 0; i < n; i++) count[i] = 1;
+  for (PetscInt t = 0; t < e->n_terms; t++) {
+    const FNTerm term = e->term[t];
+    for (PetscInt el = 0; el < term->n_elements; el++)
+      for (PetscInt a = 0; a < term->npe; a++) {
+        const PetscInt row_node = e->dof[term->element[el * term->npe + a]];
+        if (row_node < 0) continue;
+        for (PetscInt b = 0; b < term->npe; b++)
+          if (b != a && e->dof[term->element[el * term->npe + b]] >= 0) count[row_node]++;
+      }
+  }
+  total = 0;
+  for (PetscInt i = 0; i < n; i++) total += count[i];
+  PetscCall(PetscMalloc2(n + 1, &e->row_start, total, &e->column));
+  e->row_start[0] = 0;
+  for (PetscInt i = 0; i < n; i++) e->row_start[i + 1] = e->row_start[i] + count[i];
+  for (PetscInt i = 0; i < n; i++) {
+    e->column[e->row_start[i]] = i;
+    fill[i]                    = e->row_start[i] + 1;
+  }
+  for (PetscInt t = 0; t < e->n_terms; t++) {
+    const FNTerm term = e->term[t];
+    for (PetscInt el = 0; el < term->n_elements; el++)
+      for (PetscInt a = 0; a < term->npe; a++) {
+        const PetscInt row_node = e->dof[term->element[el * term->npe + a]];
+        if (row_node < 0) continue;
+        for (PetscInt b = 0; b < term->npe; b++) {
+          const PetscInt col_node = e->dof[term->element[el * term->npe + b]];
+          if (b != a && col_node >= 0) e->column[fill[row_node]++] = col_node;
+        }
+      }
+  }
+  /* Sort and compact each row in place. */
+  total = 0;
+  for (PetscInt i = 0; i < n; i++) {
+    PetscInt *row = &e->column[e->row_start[i]], len = e->row_start[i + 1] - e->row_start[i], start = total;
+    qsort(row, (size_t)len, sizeof(PetscInt), CompareInt);
+    for (PetscInt k = 0; k < len; k++)
+      if (k == 0 || row[k] != row[k - 1]) e->column[total++] = row[k];
+    e->row_start[i] = start;
+  }
+  e->row_start[n] = total;
+  PetscCall(PetscFree2(count, fill));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode BuildPattern(FNEnergy e)
+{
+  const PetscInt n = e->n_free, nodes = e->net->n_nodes;
+  PetscInt      *ia, *ja;
+
+  PetscFunctionBeginUser;
+  PetscCall(DestroyPattern(e));
+  PetscCall(BuildNodeRows(e));
+  PetscCall(PetscCalloc1(nodes, &e->stride));
+  for (PetscInt node = 0; node < nodes; node++) {
+    const PetscInt row_node = e->dof[node];
+    if (row_node >= 0) e->stride[node] = 3 * (e->row_start[row_node + 1] - e->row_start[row_node]);
+  }
+  for (PetscInt t = 0; t < e->n_terms; t++) {
+    const FNTerm   term = e->term[t];
+    const PetscInt npe  = term->npe;
+    PetscCall(PetscMalloc1(PetscMax(term->n_elements * npe * npe, 1), &e->base[t]));
+    for (PetscInt el = 0; el < term->n_elements; el++)
+      for (PetscInt a = 0; a < npe; a++)
+        for (PetscInt b = 0; b < npe; b++) {
+          const PetscInt row_node = e->dof[term->element[el * npe + a]], col_node = e->dof[term->element[el * npe + b]];
+          PetscInt       base = -1;
+          if (row_node >= 0 && col_node >= 0) {
+            const PetscInt *row = &e->column[e->row_start[row_node]];
+            const PetscInt *hit = (const PetscInt *)bsearch(&col_node, row, (size_t)(e->row_start[row_node + 1] - e->row_start[row_node]), sizeof(PetscInt), CompareInt);
+            PetscAssert(hit, PETSC_COMM_SELF, PETSC_ERR_PLIB, "Hessian pattern misses block (%" PetscInt_FMT ", %" PetscInt_FMT ")", row_node, col_node);
+            base = 9 * e->row_start[row_node] + 3 * (PetscInt)(hit - row);
+          }
+          e->base[t][(el * npe + a) * npe + b] = base;
+        }
+  }
+  /* Scalar CSR of the same pattern, handed to PETSc for preallocation. */
+  PetscCall(PetscMalloc2(3 * n + 1, &ia, 9 * e->row_start[n], &ja));
+  ia[0] = 0;
+  for (PetscInt row_node = 0; row_node < n; row_node++) {
+    const PetscInt len = e->row_start[row_node + 1] - e->row_start[row_node];
+    for (PetscInt r = 0; r < 3; r++) {
+      PetscInt *cols           = &ja[9 * e->row_start[row_node] + r * 3 * len];
+      ia[3 * row_node + r + 1] = ia[3 * row_node + r] + 3 * len;
+      for (PetscInt k = 0; k < len; k++)
+        for (PetscInt c = 0; c < 3; c++) cols[3 * k + c] = 3 * e->column[e->row_start[row_node] + k] + c;
+    }
+  }
+  PetscCall(MatCreate(PETSC_COMM_SELF, &e->H));
+  PetscCall(MatSetSizes(e->H, 3 * n, 3 * n, 3 * n, 3 * n));
+  PetscCall(MatSetType(e->H, MATSEQAIJ));
+  PetscCall(MatSetBlockSize(e->H, 3));
+  PetscCall(MatSeqAIJSetPreallocationCSR(e->H, ia, ja, NULL));
+  PetscCall(MatSetOption(e->H, MAT_SYMMETRIC, PETSC_TRUE));
+  PetscCall(MatSetOption(e->H, MAT_SYMMETRY_ETERNAL, PETSC_TRUE));
+  PetscCall(MatSetOption(e->H, MAT_NEW_NONZERO_LOCATION_ERR, PETSC_TRUE));
+  PetscCall(PetscFree2(ia, ja));
+  e->pattern_valid = PETSC_TRUE;
+  e->pattern_builds++;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNEnergyHessian(FNEnergy e, const PetscReal *x, Mat *H)
+{
+  PetscScalar    *values;
+  FNHessianTarget target;
+
+  PetscFunctionBeginUser;
+  PetscCall(UpdateTerms(e, x));
+  if (!e->pattern_valid) PetscCall(BuildPattern(e));
+  PetscCall(MatSeqAIJGetArrayWrite(e->H, &values));
+  PetscCall(PetscArrayzero(values, 9 * e->row_start[e->n_free]));
+  target.stride = e->stride;
+  target.values = values;
+  for (PetscInt t = 0; t < e->n_terms; t++) {
+    target.npe     = e->term[t]->npe;
+    target.element = e->term[t]->element;
+    target.base    = e->base[t];
+    PetscCall(e->term[t]->ops.hessian(e->term[t], x, &target));
+  }
+  PetscCall(MatSeqAIJRestoreArrayWrite(e->H, &values));
+  *H = e->H;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNEnergyView(FNEnergy e, PetscViewer viewer)
+{
+  PetscFunctionBeginUser;
+  for (PetscInt t = 0; t < e->n_terms; t++) PetscCall(e->term[t]->ops.view(e->term[t], viewer));
+  PetscFunctionReturn(0);
+}

@@ -1,0 +1,135 @@
+/* Fibril bending: K (1 − cos φ) at each interior node m of a chain p–m–q,
+   φ the deflection angle between u = x_m − x_p and v = x_q − x_m
+   (LAMMPS's angle_style cosine). */
+#include "fibrilnet.h"
+
+typedef struct {
+  PetscReal k;
+} Bend;
+
+/* Node coefficients of u and v: u = x_m − x_p, v = x_q − x_m. */
+static const PetscReal coefficient[3][2] = {{-1, 0}, {1, -1}, {0, 1}};
+
+typedef struct {
+  PetscReal u[3], v[3], a, b, c; /* vectors, their lengths, cos φ */
+  PetscReal one_minus_c;         /* 1 − cos φ = |û − v̂|²/2, without the cancellation of 1 − c */
+  PetscReal gu[3], gv[3];        /* ∂c/∂u, ∂c/∂v */
+} Angle;
+
+static PetscErrorCode ComputeAngle(const PetscReal *x, const PetscInt *node, Angle *t)
+{
+  PetscReal half_gap2 = 0;
+
+  PetscFunctionBeginUser;
+  PetscCall(FNSeparation(x, node[0], node[1], t->u, &t->a));
+  PetscCall(FNSeparation(x, node[1], node[2], t->v, &t->b));
+  for (PetscInt k = 0; k < 3; k++) half_gap2 += 0.5 * PetscSqr(t->u[k] / t->a - t->v[k] / t->b);
+  t->one_minus_c = half_gap2;
+  t->c           = 1 - half_gap2;
+  for (PetscInt k = 0; k < 3; k++) {
+    t->gu[k] = (t->v[k] / t->b - t->c * t->u[k] / t->a) / t->a;
+    t->gv[k] = (t->u[k] / t->a - t->c * t->v[k] / t->b) / t->b;
+  }
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode Energy(FNTerm term, const PetscReal *x, PetscReal *energy, PetscReal *gradient)
+{
+  const PetscReal K   = ((Bend *)term->data)->k;
+  PetscReal       sum = 0;
+
+  PetscFunctionBeginUser;
+  for (PetscInt e = 0; e < term->n_elements; e++) {
+    const PetscInt *node = &term->element[3 * e];
+    Angle           t;
+
+    PetscCall(ComputeAngle(x, node, &t));
+    sum += K * t.one_minus_c;
+    if (!gradient) continue;
+    for (PetscInt n = 0; n < 3; n++)
+      for (PetscInt k = 0; k < 3; k++) gradient[3 * node[n] + k] -= K * (coefficient[n][0] * t.gu[k] + coefficient[n][1] * t.gv[k]);
+  }
+  *energy += sum;
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode Hessian(FNTerm term, const PetscReal *x, const FNHessianTarget *target)
+{
+  const PetscReal K = ((Bend *)term->data)->k;
+  PetscReal       local[81];
+
+  PetscFunctionBeginUser;
+  for (PetscInt e = 0; e < term->n_elements; e++) {
+    Angle     t;
+    PetscReal h[2][2][3][3]; /* ∂²c/∂s∂t for s, t in {u, v} */
+
+    PetscCall(ComputeAngle(x, &term->element[3 * e], &t));
+    for (PetscInt i = 0; i < 3; i++) {
+      const PetscReal ui = t.u[i] / t.a, vi = t.v[i] / t.b;
+      for (PetscInt j = 0; j < 3; j++) {
+        const PetscReal uj = t.u[j] / t.a, vj = t.v[j] / t.b, delta = i == j ? 1.0 : 0.0;
+        h[0][0][i][j] = -(ui * t.gu[j] + t.gu[i] * uj) / t.a - t.c * (delta - ui * uj) / (t.a * t.a);
+        h[1][1][i][j] = -(vi * t.gv[j] + t.gv[i] * vj) / t.b - t.c * (delta - vi * vj) / (t.b * t.b);
+        h[0][1][i][j] = ((delta - vi * vj) / t.b - ui * t.gv[j]) / t.a;
+      }
+    }
+    for (PetscInt i = 0; i < 3; i++)
+      for (PetscInt j = 0; j < 3; j++) h[1][0][i][j] = h[0][1][j][i];
+    for (PetscInt A = 0; A < 3; A++)
+      for (PetscInt B = 0; B < 3; B++)
+        for (PetscInt i = 0; i < 3; i++)
+          for (PetscInt j = 0; j < 3; j++) {
+            PetscReal sum = 0;
+            for (PetscInt s = 0; s < 2; s++)
+              for (PetscInt r = 0; r < 2; r++) sum += coefficient[A][s] * coefficient[B][r] * h[s][r][i][j];
+            local[(3 * A + i) * 9 + 3 * B + j] = -K * sum;
+          }
+    FNHessianAddElement(target, e, local);
+  }
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode ElementState(FNTerm term, const PetscReal *x, PetscReal *energy, PetscReal *strain)
+{
+  const PetscReal K = ((Bend *)term->data)->k;
+
+  PetscFunctionBeginUser;
+  for (PetscInt e = 0; e < term->n_elements; e++) {
+    Angle t;
+
+    PetscCall(ComputeAngle(x, &term->element[3 * e], &t));
+    if (energy) energy[e] = K * t.one_minus_c;
+    if (strain) strain[e] = PetscAcosReal(PetscMin(PetscMax(t.c, -1.0), 1.0));
+  }
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode Setup(FNTerm term)
+{
+  FNFibrilStiffness stiffness;
+  Bend             *bend;
+
+  PetscFunctionBeginUser;
+  PetscCall(FNFibrilStiffnessFromOptions(&stiffness));
+  PetscCall(PetscNew(&bend));
+  bend->k          = stiffness.k_bend;
+  term->data       = bend;
+  term->npe        = 3;
+  term->n_elements = term->net->n_bends;
+  term->element    = term->net->bend;
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode View(FNTerm term, PetscViewer viewer)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscViewerASCIIPrintf(viewer, "bend: %" PetscInt_FMT " interior nodes, K %g pJ\n", term->n_elements, (double)((Bend *)term->data)->k));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNTermCreate_Bend(FNTerm term)
+{
+  PetscFunctionBeginUser;
+  term->ops = (FNTermOps){Setup, NULL, Energy, Hessian, ElementState, View, NULL};
+  PetscFunctionReturn(0);
+}

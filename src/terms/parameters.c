@@ -1,0 +1,123 @@
+/* Material parameters, read from options in one place each, shared by the
+   generator, the energy terms and the LAMMPS export. Units: MPa, µm, pJ, N/m. */
+#include "fibrilnet.h"
+
+const char *const FNRepulsionForms[] = {"wca", "cut", "FNRepulsionForm", "FN_REPULSION_", NULL};
+const char *const FNLinkLaws[]       = {"linear", "bilinear", "FNLinkLaw", "FN_LINK_", NULL};
+
+static PetscErrorCode CheckPositive(const char option[], PetscReal value)
+{
+  PetscFunctionBeginUser;
+  PetscCheck(value > 0 && !PetscIsInfOrNanReal(value), PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "%s %g: expected a positive number", option, (double)value);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNFibrilMaterialFromOptions(FNFibrilMaterial *m)
+{
+  PetscFunctionBeginUser;
+  PetscOptionsBegin(PETSC_COMM_WORLD, NULL, "Fibril material", NULL);
+  m->fibril_modulus = 1.0e4;
+  PetscCall(PetscOptionsReal("-fibril_modulus", "Young's modulus E of a fibril (MPa)", NULL, m->fibril_modulus, &m->fibril_modulus, NULL));
+  m->fibril_diameter = 0.075;
+  PetscCall(PetscOptionsReal("-fibril_diameter", "Fibril diameter d (um)", NULL, m->fibril_diameter, &m->fibril_diameter, NULL));
+  m->segment_length = 0.150;
+  PetscCall(PetscOptionsReal("-segment_length", "Segment length a, the node spacing along a fibril (um)", NULL, m->segment_length, &m->segment_length, NULL));
+  PetscOptionsEnd();
+  PetscCall(CheckPositive("-fibril_modulus", m->fibril_modulus));
+  PetscCall(CheckPositive("-fibril_diameter", m->fibril_diameter));
+  PetscCall(CheckPositive("-segment_length", m->segment_length));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNFibrilStiffnessFromOptions(FNFibrilStiffness *s)
+{
+  FNFibrilMaterial m;
+  PetscReal        d2;
+
+  PetscFunctionBeginUser;
+  PetscCall(FNFibrilMaterialFromOptions(&m));
+  d2 = m.fibril_diameter * m.fibril_diameter;
+  PetscOptionsBegin(PETSC_COMM_WORLD, NULL, "Fibril stiffness (defaults from the material)", NULL);
+  s->k_stretch = PETSC_PI * m.fibril_modulus * d2 / (4 * m.segment_length);
+  PetscCall(PetscOptionsReal("-k_stretch", "Segment stretching stiffness k_f = pi E d^2/(4a) (N/m = uN/um)", NULL, s->k_stretch, &s->k_stretch, NULL));
+  s->k_bend = 3 * PETSC_PI * m.fibril_modulus * d2 * d2 / (64 * m.segment_length);
+  PetscCall(PetscOptionsReal("-k_bend", "Bending constant K = 3 pi E d^4/(64a) of K(1-cos phi) (pJ)", NULL, s->k_bend, &s->k_bend, NULL));
+  PetscOptionsEnd();
+  PetscCall(CheckPositive("-k_stretch", s->k_stretch));
+  PetscCheck(s->k_bend >= 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-k_bend %g: expected a number >= 0", (double)s->k_bend);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNRepulsionParametersFromOptions(FNRepulsionParameters *p)
+{
+  PetscFunctionBeginUser;
+  PetscOptionsBegin(PETSC_COMM_WORLD, NULL, "Repulsion between nodes of different fibrils", NULL);
+  p->form = FN_REPULSION_WCA;
+  PetscCall(PetscOptionsEnum("-repulsion", "Form: wca (cut at 2^(1/6) sigma, shifted: smooth) or cut (the paper's, cut at sigma: force jumps)", NULL, FNRepulsionForms, (PetscEnum)p->form, (PetscEnum *)&p->form, NULL));
+  p->epsilon = 0.165;
+  PetscCall(PetscOptionsReal("-lj_epsilon", "Lennard-Jones epsilon (pJ)", NULL, p->epsilon, &p->epsilon, NULL));
+  p->sigma = 0.075;
+  PetscCall(PetscOptionsReal("-lj_sigma", "Lennard-Jones sigma (um)", NULL, p->sigma, &p->sigma, NULL));
+  PetscOptionsEnd();
+  PetscCall(CheckPositive("-lj_epsilon", p->epsilon));
+  PetscCall(CheckPositive("-lj_sigma", p->sigma));
+  PetscFunctionReturn(0);
+}
+
+PetscReal FNRepulsionRange(const FNRepulsionParameters *p)
+{
+  return p->form == FN_REPULSION_WCA ? PetscPowReal(2.0, 1.0 / 6.0) * p->sigma : p->sigma;
+}
+
+void FNRepulsionPotential(const FNRepulsionParameters *p, PetscReal r, PetscReal *phi, PetscReal *dphi, PetscReal *d2phi)
+{
+  const PetscReal s2 = PetscSqr(p->sigma / r), s6 = s2 * s2 * s2, s12 = s6 * s6;
+
+  *phi   = 4 * p->epsilon * (s12 - s6) + (p->form == FN_REPULSION_WCA ? p->epsilon : 0);
+  *dphi  = 4 * p->epsilon * (-12 * s12 + 6 * s6) / r;
+  *d2phi = 4 * p->epsilon * (156 * s12 - 42 * s6) / (r * r);
+}
+
+PetscErrorCode FNLinkParametersFromOptions(FNLinkParameters *p)
+{
+  PetscFunctionBeginUser;
+  PetscOptionsBegin(PETSC_COMM_WORLD, NULL, "Cross-link springs", NULL);
+  p->law = FN_LINK_LINEAR;
+  PetscCall(PetscOptionsEnum("-link_law", "Spring law: linear, or bilinear (stiffening above -link_strain1)", NULL, FNLinkLaws, (PetscEnum)p->law, (PetscEnum *)&p->law, NULL));
+  p->k1 = 13.3;
+  PetscCall(PetscOptionsReal("-link_k", "Link spring stiffness k_l (the low-strain k_l1 when bilinear) (N/m)", NULL, p->k1, &p->k1, NULL));
+  p->k2 = 1330;
+  PetscCall(PetscOptionsReal("-link_k2", "Bilinear links: stiffness k_l2 above the strain -link_strain1 (N/m)", NULL, p->k2, &p->k2, NULL));
+  p->strain1 = 0.1;
+  PetscCall(PetscOptionsReal("-link_strain1", "Bilinear links: spring strain eps1 where the stiffness changes", NULL, p->strain1, &p->strain1, NULL));
+  PetscOptionsEnd();
+  PetscCall(CheckPositive("-link_k", p->k1));
+  PetscCall(CheckPositive("-link_k2", p->k2));
+  PetscCall(CheckPositive("-link_strain1", p->strain1));
+  PetscFunctionReturn(0);
+}
+
+void FNLinkPotential(const FNLinkParameters *p, PetscReal b, PetscReal r, PetscReal *phi, PetscReal *dphi, PetscReal *d2phi)
+{
+  const PetscReal r1 = b * (1 + p->strain1);
+
+  if (p->law == FN_LINK_LINEAR || r <= r1) {
+    *phi   = 0.5 * p->k1 * PetscSqr(r - b);
+    *dphi  = p->k1 * (r - b);
+    *d2phi = p->k1;
+  } else {
+    const PetscReal f1 = p->k1 * (r1 - b);
+    *phi               = 0.5 * p->k1 * PetscSqr(r1 - b) + f1 * (r - r1) + 0.5 * p->k2 * PetscSqr(r - r1);
+    *dphi              = f1 + p->k2 * (r - r1);
+    *d2phi             = p->k2;
+  }
+}
+
+PetscErrorCode FNSeparation(const PetscReal *x, PetscInt p, PetscInt q, PetscReal d[3], PetscReal *r)
+{
+  PetscFunctionBeginUser;
+  for (PetscInt k = 0; k < 3; k++) d[k] = x[3 * q + k] - x[3 * p + k];
+  *r = PetscSqrtReal(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+  PetscCheck(*r > 0 && !PetscIsInfOrNanReal(*r), PETSC_COMM_SELF, PETSC_ERR_FP, "Nodes %" PetscInt_FMT " and %" PetscInt_FMT " are %g um apart: an element's nodes must be distinct finite points", p, q, (double)*r);
+  PetscFunctionReturn(0);
+}

@@ -1,0 +1,155 @@
+/* Repulsion between nodes of different fibrils: the purely repulsive
+   Lennard-Jones, smooth WCA form by default or the paper's cut form.
+   Its elements are the node pairs within range + skin (a Verlet list found
+   with a cell list), rebuilt only once some node has moved more than half
+   the skin since the last build; the pair set, and so the Hessian pattern,
+   stays fixed in between. */
+#include "fibrilnet.h"
+
+typedef struct {
+  FNPairTerm            pair; /* first: the pair-term operations read it */
+  FNRepulsionParameters parameters;
+  PetscReal             range, skin;
+  PetscReal            *x_at_build; /* positions at the last build */
+  PetscInt              builds;
+} Repulsion;
+
+static void Potential(const void *ctx, PetscInt e, PetscReal r, PetscReal *phi, PetscReal *dphi, PetscReal *d2phi)
+{
+  const Repulsion *rep = (const Repulsion *)ctx;
+
+  (void)e;
+  if (r >= rep->range)
+    *phi = *dphi = *d2phi = 0;
+  else
+    FNRepulsionPotential(&rep->parameters, r, phi, dphi, d2phi);
+}
+
+static int CompareInt(const void *a, const void *b)
+{
+  const PetscInt x = *(const PetscInt *)a, y = *(const PetscInt *)b;
+  return x < y ? -1 : x > y;
+}
+
+/* Rebuilds the pair list: pairs (p < q) of different fibrils closer than
+   range + skin, ordered by p then q, so the list depends on positions only. */
+static PetscErrorCode BuildPairs(FNTerm term, const PetscReal *x, PetscBool *changed)
+{
+  Repulsion      *rep    = (Repulsion *)term->data;
+  const FNNetwork net    = term->net;
+  const PetscReal cutoff = rep->range + rep->skin;
+  PetscReal       lo[3], hi[3];
+  FNPairList      list = {0, 0, NULL};
+  PetscInt       *row;
+  FNCells         cells;
+
+  PetscFunctionBeginUser;
+  for (PetscInt k = 0; k < 3; k++) {
+    lo[k] = PETSC_MAX_REAL;
+    hi[k] = PETSC_MIN_REAL;
+  }
+  for (PetscInt n = 0; n < net->n_nodes; n++)
+    for (PetscInt k = 0; k < 3; k++) {
+      lo[k] = PetscMin(lo[k], x[3 * n + k]);
+      hi[k] = PetscMax(hi[k], x[3 * n + k]);
+    }
+  PetscCall(FNCellsCreate(lo, hi, cutoff, net->n_nodes, &cells));
+  for (PetscInt n = net->n_nodes - 1; n >= 0; n--) FNCellsInsert(&cells, n, &x[3 * n]);
+  PetscCall(PetscMalloc1(net->n_nodes, &row));
+  for (PetscInt p = 0; p < net->n_nodes; p++) {
+    PetscInt c_lo[3], c_hi[3], n_row = 0;
+
+    FNCellsNeighbourRange(&cells, &x[3 * p], c_lo, c_hi);
+    for (PetscInt cz = c_lo[2]; cz <= c_hi[2]; cz++)
+      for (PetscInt cy = c_lo[1]; cy <= c_hi[1]; cy++)
+        for (PetscInt cx = c_lo[0]; cx <= c_hi[0]; cx++)
+          for (PetscInt q = cells.head[(cz * cells.n[1] + cy) * cells.n[0] + cx]; q >= 0; q = cells.next[q]) {
+            PetscReal r2 = 0;
+            if (q <= p || net->fibril[q] == net->fibril[p]) continue;
+            for (PetscInt k = 0; k < 3; k++) r2 += PetscSqr(x[3 * q + k] - x[3 * p + k]);
+            if (r2 < cutoff * cutoff) row[n_row++] = q;
+          }
+    qsort(row, (size_t)n_row, sizeof(PetscInt), CompareInt);
+    for (PetscInt i = 0; i < n_row; i++) PetscCall(FNPairListAppend(&list, p, row[i]));
+  }
+  PetscCall(PetscFree(row));
+  PetscCall(FNCellsDestroy(&cells));
+
+  *changed = (PetscBool)(list.n != term->n_elements);
+  if (!*changed) {
+    PetscBool same;
+    PetscCall(PetscArraycmp(list.pair, term->element, 2 * list.n, &same));
+    *changed = (PetscBool)!same;
+  }
+  PetscCall(PetscFree(term->element));
+  term->element    = list.pair;
+  term->n_elements = list.n;
+  rep->builds++;
+  PetscCall(PetscArraycpy(rep->x_at_build, x, 3 * net->n_nodes));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode Update(FNTerm term, const PetscReal *x, PetscBool *changed)
+{
+  Repulsion *rep  = (Repulsion *)term->data;
+  PetscReal  max2 = 0;
+
+  PetscFunctionBeginUser;
+  *changed = PETSC_FALSE;
+  if (rep->builds) {
+    for (PetscInt n = 0; n < term->net->n_nodes; n++) {
+      PetscReal d2 = 0;
+      for (PetscInt k = 0; k < 3; k++) d2 += PetscSqr(x[3 * n + k] - rep->x_at_build[3 * n + k]);
+      max2 = PetscMax(max2, d2);
+    }
+    if (max2 < 0.25 * rep->skin * rep->skin) PetscFunctionReturn(0);
+  }
+  PetscCall(BuildPairs(term, x, changed));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode Setup(FNTerm term)
+{
+  Repulsion *rep;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscNew(&rep));
+  PetscCall(FNRepulsionParametersFromOptions(&rep->parameters));
+  rep->range = FNRepulsionRange(&rep->parameters);
+  PetscOptionsBegin(PETSC_COMM_WORLD, NULL, "Repulsion neighbour list", NULL);
+  rep->skin = 0.5 * rep->range;
+  PetscCall(PetscOptionsReal("-repulsion_skin", "Extra distance beyond the repulsion's range kept in its pair list (um)", NULL, rep->skin, &rep->skin, NULL));
+  PetscOptionsEnd();
+  PetscCheck(rep->skin > 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-repulsion_skin %g: expected a positive distance", (double)rep->skin);
+  PetscCall(PetscMalloc1(3 * term->net->n_nodes, &rep->x_at_build));
+  rep->pair.potential     = Potential;
+  rep->pair.reference_all = rep->range;
+  term->data              = rep;
+  term->npe               = 2;
+  term->owns_elements     = PETSC_TRUE;
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode View(FNTerm term, PetscViewer viewer)
+{
+  const Repulsion *rep = (const Repulsion *)term->data;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscViewerASCIIPrintf(viewer, "repulsion: %s, epsilon %g pJ, sigma %g um, range %g um, %" PetscInt_FMT " pairs within range + skin %g um, %" PetscInt_FMT " list builds\n", FNRepulsionForms[rep->parameters.form],
+                                   (double)rep->parameters.epsilon, (double)rep->parameters.sigma, (double)rep->range, term->n_elements, (double)rep->skin, rep->builds));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode Destroy(FNTerm term)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscFree(((Repulsion *)term->data)->x_at_build));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNTermCreate_Repulsion(FNTerm term)
+{
+  PetscFunctionBeginUser;
+  term->ops = (FNTermOps){Setup, Update, FNPairTermEnergy, FNPairTermHessian, FNPairTermElementState, View, Destroy};
+  PetscFunctionReturn(0);
+}
