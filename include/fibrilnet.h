@@ -7,3 +7,4 @@
 #include "fibrilnet/terms.h"
 #include "fibrilnet/energy.h"
 #include "fibrilnet/cli.h"
+#include "fibrilnet/util.h"

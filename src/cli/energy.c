@@ -2,20 +2,18 @@
    network as it stands (its positions may be displaced from the rest state). */
 #include "fibrilnet.h"
 
-static PetscErrorCode WriteGradient(const char path[], PetscInt n_nodes, const PetscReal *g)
+typedef struct {
+  PetscInt         n_nodes;
+  const PetscReal *g;
+} Gradient;
+
+static PetscErrorCode WriteGradient(FILE *f, const void *ctx)
 {
-  char  tmp[PETSC_MAX_PATH_LEN];
-  FILE *f;
-  int   failed;
+  const Gradient *gradient = (const Gradient *)ctx;
 
   PetscFunctionBeginUser;
-  PetscCall(PetscSNPrintf(tmp, sizeof(tmp), "%s.tmp", path));
-  f = fopen(tmp, "w");
-  PetscCheck(f, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "-gradient_out: cannot write %s", tmp);
   fprintf(f, "# energy gradient per node (uN): gx gy gz\n");
-  for (PetscInt n = 0; n < n_nodes; n++) fprintf(f, "%.17g %.17g %.17g\n", (double)g[3 * n], (double)g[3 * n + 1], (double)g[3 * n + 2]);
-  failed = ferror(f) | fclose(f);
-  PetscCheck(!failed && !rename(tmp, path), PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "-gradient_out: writing %s failed", path);
+  for (PetscInt n = 0; n < gradient->n_nodes; n++) fprintf(f, "%.17g %.17g %.17g\n", (double)gradient->g[3 * n], (double)gradient->g[3 * n + 1], (double)gradient->g[3 * n + 2]);
   PetscFunctionReturn(0);
 }
 
@@ -55,7 +53,10 @@ PetscErrorCode FNCommandEnergy(void)
   PetscCall(PetscPrintf(PETSC_COMM_WORLD, "energy total %.17g pJ\n", (double)total));
   PetscCall(PetscPrintf(PETSC_COMM_WORLD, "gradient_norm all %.17g uN\n", (double)PetscSqrtReal(norm_all)));
   PetscCall(PetscPrintf(PETSC_COMM_WORLD, "gradient_norm free %.17g uN\n", (double)PetscSqrtReal(norm_free)));
-  if (write_gradient) PetscCall(WriteGradient(gradient_path, net->n_nodes, g));
+  if (write_gradient) {
+    const Gradient gradient = {net->n_nodes, g};
+    PetscCall(FNFileWrite(gradient_path, WriteGradient, &gradient));
+  }
   PetscCall(PetscFree(g));
   PetscCall(FNEnergyDestroy(&energy));
   PetscCall(FNNetworkDestroy(&net));

@@ -40,6 +40,7 @@
 #define OMEGA_TIME_STEP 1.0
 
 typedef struct {
+  FNNetwork             net;
   FNFibrilStiffness     stiffness;
   FNRepulsionParameters repulsion;
   FNLinkParameters      link;
@@ -95,6 +96,7 @@ static PetscErrorCode ExportSetUp(FNNetwork net, Export *ex)
 
   PetscFunctionBeginUser;
   PetscCall(PetscMemzero(ex, sizeof(*ex)));
+  ex->net = net;
   PetscCall(FNFibrilStiffnessFromOptions(&ex->stiffness));
   PetscCall(FNRepulsionParametersFromOptions(&ex->repulsion));
   PetscCall(FNLinkParametersFromOptions(&ex->link));
@@ -191,12 +193,14 @@ static PetscErrorCode ExportDestroy(Export *ex)
   PetscFunctionReturn(0);
 }
 
-static PetscErrorCode WriteData(FILE *fp, FNNetwork net, const Export *ex)
+static PetscErrorCode WriteData(FILE *fp, const void *ctx)
 {
-  const PetscInt n_bonds      = net->n_segments + FN_LINK_SPRINGS * net->n_links;
-  const PetscInt n_bond_types = ex->n_classes + FN_LINK_SPRINGS * net->n_links;
-  const char     axis[3]      = {'x', 'y', 'z'};
-  PetscInt       id;
+  const Export   *ex           = (const Export *)ctx;
+  const FNNetwork net          = ex->net;
+  const PetscInt  n_bonds      = net->n_segments + FN_LINK_SPRINGS * net->n_links;
+  const PetscInt  n_bond_types = ex->n_classes + FN_LINK_SPRINGS * net->n_links;
+  const char      axis[3]      = {'x', 'y', 'z'};
+  PetscInt        id;
 
   PetscFunctionBeginUser;
   PetscCall(PetscFPrintf(PETSC_COMM_SELF, fp, "LAMMPS data file from fibrilnet (units lj: um, pJ, uN, s, kg; bond types 1-%" PetscInt_FMT " segment rest lengths, then one per link spring)\n\n", ex->n_classes));
@@ -278,10 +282,11 @@ static PetscErrorCode WriteReport(FILE *fp, const char name[], const char value[
   PetscFunctionReturn(0);
 }
 
-static PetscErrorCode WriteEnergy(FILE *fp, FNNetwork net, const Export *ex)
+static PetscErrorCode WriteEnergy(FILE *fp, const void *ctx)
 {
+  const Export *ex = (const Export *)ctx;
+
   PetscFunctionBeginUser;
-  (void)net;
   PetscCall(PetscFPrintf(PETSC_COMM_SELF, fp,
                          "# fibrilnet: the energy of the network as written, to compare with\n"
                          "# `fibrilnet energy`: ebond = stretch + link, eangle = bend, evdwl = repulsion.\n"
@@ -298,8 +303,11 @@ static PetscErrorCode WriteEnergy(FILE *fp, FNNetwork net, const Export *ex)
 
 /* The affine map every script's loading starts from: y += ε clamp(y - y_f, 0, L0),
    which leaves the fixed grip in place and moves the moving grip by ε L0. */
-static PetscErrorCode WriteMinimize(FILE *fp, FNNetwork net, const Export *ex)
+static PetscErrorCode WriteMinimize(FILE *fp, const void *ctx)
 {
+  const Export   *ex  = (const Export *)ctx;
+  const FNNetwork net = ex->net;
+
   PetscFunctionBeginUser;
   PetscCall(PetscFPrintf(PETSC_COMM_SELF, fp,
                          "# fibrilnet: quasi-static comparison at one strain. Every node is displaced\n"
@@ -340,8 +348,10 @@ static PetscErrorCode WriteMinimize(FILE *fp, FNNetwork net, const Export *ex)
   PetscFunctionReturn(0);
 }
 
-static PetscErrorCode WriteDynamics(FILE *fp, FNNetwork net, const Export *ex)
+static PetscErrorCode WriteDynamics(FILE *fp, const void *ctx)
 {
+  const Export   *ex           = (const Export *)ctx;
+  const FNNetwork net          = ex->net;
   const PetscReal period_paper = 2 * PETSC_PI * PetscSqrtReal(PAPER_MASS / ex->stiffness.k_stretch);
   const PetscReal omega_dt     = PAPER_TIME_STEP * PetscSqrtReal((ex->k_bonded + ex->k_contact) / ex->mass);
 
@@ -406,41 +416,15 @@ static PetscErrorCode WriteDynamics(FILE *fp, FNNetwork net, const Export *ex)
   PetscFunctionReturn(0);
 }
 
-typedef PetscErrorCode (*Writer)(FILE *, FNNetwork, const Export *);
-
-/* Writes one file to path; on failure the partial file is removed. */
-static PetscErrorCode WriteTemporary(const char path[], Writer writer, FNNetwork net, const Export *ex)
-{
-  FILE          *fp;
-  PetscErrorCode ierr;
-  int            failed, error = 0;
-
-  PetscFunctionBeginUser;
-  fp = fopen(path, "w");
-  PetscCheck(fp, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "Cannot open %s for writing: %s", path, strerror(errno));
-  /* The writer's error is passed on only after the file is closed and removed. */
-  ierr   = writer(fp, net, ex);
-  failed = ferror(fp);
-  if (failed) error = errno;
-  if (fclose(fp) != 0 && !failed) {
-    failed = 1;
-    error  = errno;
-  }
-  if (ierr || failed) (void)remove(path);
-  PetscCall(ierr);
-  PetscCheck(!failed, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "Cannot write %s: %s", path, strerror(error));
-  PetscFunctionReturn(0);
-}
-
 PetscErrorCode FNNetworkExportLammps(FNNetwork net, const char dir[])
 {
-  const char *const name[]   = {"network.data", "in.energy", "in.minimize", "in.dynamics"};
-  const Writer      writer[] = {WriteData, WriteEnergy, WriteMinimize, WriteDynamics};
-  const PetscInt    n_files  = 4;
-  char              temporary[4][PETSC_MAX_PATH_LEN], path[PETSC_MAX_PATH_LEN];
-  Export            ex;
-  PetscErrorCode    ierr = 0;
-  PetscInt          written;
+  const char *const  name[]   = {"network.data", "in.energy", "in.minimize", "in.dynamics"};
+  const FNFileWriter writer[] = {WriteData, WriteEnergy, WriteMinimize, WriteDynamics};
+  const PetscInt     n_files  = 4;
+  char               temporary[4][PETSC_MAX_PATH_LEN], path[PETSC_MAX_PATH_LEN];
+  Export             ex;
+  PetscErrorCode     ierr = 0;
+  PetscInt           written;
 
   PetscFunctionBeginUser;
   PetscCall(ExportSetUp(net, &ex));
@@ -450,7 +434,7 @@ PetscErrorCode FNNetworkExportLammps(FNNetwork net, const char dir[])
      data file beside scripts of another export. */
   for (PetscInt f = 0; f < n_files; f++) PetscCall(PetscSNPrintf(temporary[f], sizeof(temporary[f]), "%s/.%s.tmp.%d", dir, name[f], (int)getpid()));
   for (written = 0; written < n_files; written++) {
-    ierr = WriteTemporary(temporary[written], writer[written], net, &ex);
+    ierr = FNFileWriteTemporary(temporary[written], writer[written], &ex);
     if (ierr) break;
   }
   if (ierr) {

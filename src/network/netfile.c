@@ -227,16 +227,11 @@ PetscErrorCode FNNetworkRead(MPI_Comm comm, const char path[], FNNetwork *net)
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode FNNetworkWrite(FNNetwork net, const char path[])
+static PetscErrorCode WriteNetwork(FILE *f, const void *ctx)
 {
-  char  tmp[PETSC_MAX_PATH_LEN];
-  FILE *f;
-  int   failed;
+  const FNNetwork net = (const FNNetwork)ctx;
 
   PetscFunctionBeginUser;
-  PetscCall(PetscSNPrintf(tmp, sizeof(tmp), "%s.tmp", path));
-  f = fopen(tmp, "w");
-  PetscCheck(f, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "Cannot write network file %s: %s", tmp, strerror(errno));
   fprintf(f, FN_NETFILE_HEADER "\n# units: um; grip 0 free, 1 fixed, 2 moving\n");
   fprintf(f, "box %.17g %.17g %.17g\n", (double)net->box[0], (double)net->box[1], (double)net->box[2]);
   fprintf(f, "fibrils %" PetscInt_FMT "\n", net->n_fibrils);
@@ -253,10 +248,12 @@ PetscErrorCode FNNetworkWrite(FNNetwork net, const char path[])
     }
     fprintf(f, "\n");
   }
-  failed = ferror(f);
-  failed |= fclose(f);
-  if (failed) remove(tmp);
-  PetscCheck(!failed, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "Writing network file %s failed: %s", tmp, strerror(errno));
-  PetscCheck(!rename(tmp, path), PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "Cannot rename %s to %s: %s", tmp, path, strerror(errno));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNNetworkWrite(FNNetwork net, const char path[])
+{
+  PetscFunctionBeginUser;
+  PetscCall(FNFileWrite(path, WriteNetwork, net));
   PetscFunctionReturn(0);
 }

@@ -1,0 +1,15 @@
+/* Small shared utilities. */
+#pragma once
+#include <petsc.h>
+#include <stdio.h>
+
+/* Writes a file's content into an open stream; ctx is the writer's own. */
+typedef PetscErrorCode (*FNFileWriter)(FILE *f, const void *ctx);
+
+/* Writes path through writer into a temporary file renamed over path only
+   when complete, so a failed run never leaves a half-written file and an
+   existing file stays as it was. */
+PetscErrorCode FNFileWrite(const char path[], FNFileWriter writer, const void *ctx);
+/* The first half of FNFileWrite, for a group of files renamed together:
+   writes path (a temporary name) and removes it again if anything fails. */
+PetscErrorCode FNFileWriteTemporary(const char path[], FNFileWriter writer, const void *ctx);
