@@ -4,7 +4,7 @@ PETSC_CFLAGS := $(shell pkg-config --cflags PETSc)
 PETSC_LIBS   := $(shell pkg-config --libs PETSc)
 CFLAGS  ?= -O2 -g
 CFLAGS  += -std=gnu11 -Wall -Wextra -Wno-unused-parameter -Iinclude -I/usr/include/suitesparse $(PETSC_CFLAGS)
-LDLIBS   = $(PETSC_LIBS) -lcholmod -lmetis -lm
+LDLIBS   = $(PETSC_LIBS) -lcholmod -lmetis -llapack -lblas -lm
 
 SOURCES  := $(filter-out src/cli/main.c,$(wildcard src/*/*.c))
 OBJECTS  := $(SOURCES:%.c=build/%.o)

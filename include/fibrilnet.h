@@ -6,5 +6,7 @@
 #include "fibrilnet/cells.h"
 #include "fibrilnet/terms.h"
 #include "fibrilnet/energy.h"
+#include "fibrilnet/solver.h"
+#include "fibrilnet/observe.h"
 #include "fibrilnet/cli.h"
 #include "fibrilnet/util.h"

@@ -5,3 +5,4 @@
 PetscErrorCode FNCommandGenerate(void);
 PetscErrorCode FNCommandEnergy(void);
 PetscErrorCode FNCommandExport(void);
+PetscErrorCode FNCommandRamp(void);

@@ -21,7 +21,7 @@ typedef struct {
   PetscInt *row_start, *column;
   PetscInt *stride; /* per node: 3 * its row length */
   PetscInt *base[FN_MAX_TERMS];
-  Mat       H;
+  Mat       H, H_convex;    /* the Hessian and its element-wise convex part */
   PetscInt  pattern_builds; /* how often the pattern was (re)built */
 } FNEnergy_s;
 typedef FNEnergy_s *FNEnergy;
@@ -34,7 +34,11 @@ PetscErrorCode FNEnergySetPrescribed(FNEnergy energy, const PetscBool *prescribe
 /* term_energy[] (may be NULL) gets each term's energy, *total their sum;
    gradient (3 per node, may be NULL) is overwritten. */
 PetscErrorCode FNEnergyEvaluate(FNEnergy energy, const PetscReal *x, PetscReal term_energy[], PetscReal *total, PetscReal *gradient);
-/* The Hessian over free nodes at x; the Mat belongs to energy, and keeps its
-   identity while the pattern does. */
+/* The Hessian over free nodes at x. The Mat belongs to energy and keeps its
+   identity until the prescribed nodes change; when the elements change (the
+   repulsion's pair list), its nonzero pattern, and so its nonzero state, does. */
 PetscErrorCode FNEnergyHessian(FNEnergy energy, const PetscReal *x, Mat *H);
+/* The same pattern filled with each element's positive semidefinite part:
+   positive semidefinite, and definite where every free node is held. */
+PetscErrorCode FNEnergyConvexHessian(FNEnergy energy, const PetscReal *x, Mat *P);
 PetscErrorCode FNEnergyView(FNEnergy energy, PetscViewer viewer);

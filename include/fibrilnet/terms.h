@@ -11,13 +11,18 @@ typedef struct _p_FNTerm *FNTerm;
 /* Where a term writes Hessian values: for element e and its node pair (a,b),
    base[(e*npe + a)*npe + b] is the index in values[] of the block's (0,0)
    entry, or -1 when either node is prescribed; a block's rows are stride[node a]
-   apart (scalar CSR with 3x3 blocks, see src/solve/energy.c). */
+   apart (scalar CSR with 3x3 blocks, see src/solve/energy.c). With convex
+   set, each element adds only the positive semidefinite part of its Hessian
+   (negative eigenvalues dropped): the sum is then positive semidefinite, a
+   preconditioner whose factorisation does not fail where buckling fibrils or
+   compressed contacts make the exact Hessian indefinite. */
 typedef struct {
   PetscInt        npe;
   const PetscInt *element;
   const PetscInt *base;
   const PetscInt *stride;
   PetscReal      *values;
+  PetscBool       convex;
 } FNHessianTarget;
 
 typedef struct {
@@ -107,10 +112,14 @@ static inline void FNPairAddGradient(const PetscReal d[3], PetscReal r, PetscRea
   }
 }
 
-/* Local 6x6 Hessian [K -K; -K K], K = φ'' n n^T + (φ'/r)(I - n n^T). */
-static inline void FNPairLocalHessian(const PetscReal d[3], PetscReal r, PetscReal dphi, PetscReal d2phi, PetscReal local[36])
+/* Local 6x6 Hessian [K -K; -K K], K = φ'' n n^T + (φ'/r)(I - n n^T); its
+   eigenvalues are twice those of K, φ'' and φ'/r, so its positive
+   semidefinite part (convex) clamps both at zero. */
+static inline void FNPairLocalHessian(const PetscReal d[3], PetscReal r, PetscReal dphi, PetscReal d2phi, PetscBool convex, PetscReal local[36])
 {
-  const PetscReal t = dphi / r;
+  const PetscReal t = convex ? PetscMax(dphi / r, 0) : dphi / r;
+
+  if (convex) d2phi = PetscMax(d2phi, 0);
   for (PetscInt a = 0; a < 3; a++) {
     for (PetscInt b = 0; b < 3; b++) {
       const PetscReal nn         = d[a] * d[b] / (r * r);
@@ -137,6 +146,10 @@ static inline void FNHessianAddElement(const FNHessianTarget *t, PetscInt e, con
     }
   }
 }
+
+/* Replaces the symmetric m x m row-major matrix by its positive semidefinite
+   part (negative eigenvalues set to zero). */
+PetscErrorCode FNProjectPositiveSemidefinite(PetscInt m, PetscReal *local);
 
 /* Separation d = x_q - x_p and its length; errors out on coincident nodes,
    whose direction (and so force) is undefined. */

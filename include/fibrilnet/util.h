@@ -13,3 +13,5 @@ PetscErrorCode FNFileWrite(const char path[], FNFileWriter writer, const void *c
 /* The first half of FNFileWrite, for a group of files renamed together:
    writes path (a temporary name) and removes it again if anything fails. */
 PetscErrorCode FNFileWriteTemporary(const char path[], FNFileWriter writer, const void *ctx);
+/* mkdir -p: creates dir (an -out option's value) and any missing parents. */
+PetscErrorCode FNMakeDirectory(const char dir[]);

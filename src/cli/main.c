@@ -2,7 +2,7 @@
 #include "fibrilnet.h"
 
 static const char help[] = "fibrilnet: quasi-static tensile tests of cross-linked collagen fibril networks.\n"
-                           "Usage: fibrilnet <command> [options]; commands: generate, energy, export.\n"
+                           "Usage: fibrilnet <command> [options]; commands: generate, energy, ramp, export.\n"
                            "Units of every option and file: um (length), uN (force), pJ (energy), N/m (stiffness), MPa (stress).\n"
                            "Run 'fibrilnet <command> -help' for the options of a command.\n";
 
@@ -15,8 +15,14 @@ typedef struct {
 static const Command commands[] = {
     {"generate", FNCommandGenerate, "build a network and write it to a network file (-net_out)"},
     {"energy", FNCommandEnergy, "print each energy term, the total and the gradient norm of a network (-net)"},
+    {"ramp", FNCommandRamp, "quasi-static strain ramp of a network (-net or generated), results in -out DIR"},
     {"export", FNCommandExport, "write a network as LAMMPS data and input scripts (-out DIR)"},
 };
+
+/* OpenBLAS's own threads busy-wait beside CHOLMOD's many small BLAS calls
+   (measured here: most of the run in system time, several times slower), so
+   they are off unless OPENBLAS_NUM_THREADS asks for them. Weak: any BLAS links. */
+extern void openblas_set_num_threads(int) __attribute__((weak));
 
 /* Bad input is reported as one line on stderr; -fn_traceback gives PETSc's full trace. */
 static PetscErrorCode OneLineErrorHandler(MPI_Comm comm, int line, const char *fun, const char *file, PetscErrorCode n, PetscErrorType p, const char *mess, void *ctx)
@@ -68,13 +74,14 @@ int main(int argc, char **argv)
   for (size_t c = 0; c < PETSC_STATIC_ARRAY_LENGTH(commands); c++)
     if (!strcmp(argv[1], commands[c].name)) command = &commands[c];
   if (!command) {
-    fprintf(stderr, "fibrilnet: unknown command \"%s\"; expected one of generate, energy, export\n", argv[1]);
+    fprintf(stderr, "fibrilnet: unknown command \"%s\"; expected one of generate, energy, ramp, export\n", argv[1]);
     return 1;
   }
   /* The command name is not a PETSc option: drop it from argv. */
   argv[1] = argv[0];
   argc--;
   argv++;
+  if (openblas_set_num_threads && !getenv("OPENBLAS_NUM_THREADS")) openblas_set_num_threads(1);
   ierr = PetscInitialize(&argc, &argv, NULL, help);
   if (ierr) return 1;
   ierr = PetscOptionsGetBool(NULL, NULL, "-fn_traceback", &traceback, NULL);

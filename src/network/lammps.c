@@ -22,8 +22,6 @@
 #include <errno.h>
 #include <stdio.h>
 #include <string.h>
-#include <sys/stat.h>
-#include <sys/types.h>
 #include <unistd.h>
 #include "fibrilnet.h"
 
@@ -65,28 +63,6 @@ static PetscReal Distance(const PetscReal *x, PetscInt p, PetscInt q)
   PetscReal r2 = 0;
   for (PetscInt k = 0; k < 3; k++) r2 += PetscSqr(x[3 * q + k] - x[3 * p + k]);
   return PetscSqrtReal(r2);
-}
-
-/* mkdir -p: creates dir and any missing parents. */
-static PetscErrorCode MakeDirectory(const char dir[])
-{
-  char        path[PETSC_MAX_PATH_LEN];
-  size_t      length;
-  struct stat st;
-
-  PetscFunctionBeginUser;
-  PetscCall(PetscStrlen(dir, &length));
-  PetscCheck(length > 0, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "-out: empty directory name");
-  PetscCheck(length < sizeof(path), PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "-out %s: path too long", dir);
-  PetscCall(PetscStrncpy(path, dir, sizeof(path)));
-  for (size_t i = 1; i <= length; i++) {
-    if (path[i] != '/' && path[i] != '\0') continue;
-    path[i] = '\0';
-    if (mkdir(path, 0777) != 0) PetscCheck(errno == EEXIST, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "-out %s: cannot create directory %s: %s", dir, path, strerror(errno));
-    if (i < length) path[i] = '/';
-  }
-  PetscCheck(stat(dir, &st) == 0 && S_ISDIR(st.st_mode), PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "-out %s: not a directory", dir);
-  PetscFunctionReturn(0);
 }
 
 /* Everything the files need, from the network and the options. */
@@ -428,7 +404,7 @@ PetscErrorCode FNNetworkExportLammps(FNNetwork net, const char dir[])
 
   PetscFunctionBeginUser;
   PetscCall(ExportSetUp(net, &ex));
-  PetscCall(MakeDirectory(dir));
+  PetscCall(FNMakeDirectory(dir));
   /* All files go to temporary names first and are renamed only once all are
      complete, so that a failure leaves neither a half-written file nor a
      data file beside scripts of another export. */

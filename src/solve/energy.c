@@ -36,13 +36,14 @@ PetscErrorCode FNEnergyCreate(FNNetwork net, FNEnergy *energy)
   PetscFunctionReturn(0);
 }
 
+/* Frees the pattern's arrays; the Mat stays, so that solvers holding it keep
+   a valid matrix whose pattern is reset at the next build. */
 static PetscErrorCode DestroyPattern(FNEnergy e)
 {
   PetscFunctionBeginUser;
   PetscCall(PetscFree2(e->row_start, e->column));
   PetscCall(PetscFree(e->stride));
   for (PetscInt t = 0; t < e->n_terms; t++) PetscCall(PetscFree(e->base[t]));
-  PetscCall(MatDestroy(&e->H));
   e->pattern_valid = PETSC_FALSE;
   PetscFunctionReturn(0);
 }
@@ -52,6 +53,8 @@ PetscErrorCode FNEnergyDestroy(FNEnergy *energy)
   PetscFunctionBeginUser;
   if (!*energy) PetscFunctionReturn(0);
   PetscCall(DestroyPattern(*energy));
+  PetscCall(MatDestroy(&(*energy)->H));
+  PetscCall(MatDestroy(&(*energy)->H_convex));
   for (PetscInt t = 0; t < (*energy)->n_terms; t++) PetscCall(FNTermDestroy(&(*energy)->term[t]));
   PetscCall(PetscFree((*energy)->dof));
   PetscCall(PetscFree(*energy));
@@ -64,6 +67,8 @@ PetscErrorCode FNEnergySetPrescribed(FNEnergy e, const PetscBool *prescribed)
   e->n_free = 0;
   for (PetscInt n = 0; n < e->net->n_nodes; n++) e->dof[n] = prescribed[n] ? -1 : e->n_free++;
   PetscCall(DestroyPattern(e));
+  PetscCall(MatDestroy(&e->H));
+  PetscCall(MatDestroy(&e->H_convex));
   PetscFunctionReturn(0);
 }
 
@@ -197,40 +202,65 @@ static PetscErrorCode BuildPattern(FNEnergy e)
         for (PetscInt c = 0; c < 3; c++) cols[3 * k + c] = 3 * e->column[e->row_start[row_node] + k] + c;
     }
   }
-  PetscCall(MatCreate(PETSC_COMM_SELF, &e->H));
-  PetscCall(MatSetSizes(e->H, 3 * n, 3 * n, 3 * n, 3 * n));
-  PetscCall(MatSetType(e->H, MATSEQAIJ));
-  PetscCall(MatSetBlockSize(e->H, 3));
-  PetscCall(MatSeqAIJSetPreallocationCSR(e->H, ia, ja, NULL));
-  PetscCall(MatSetOption(e->H, MAT_SYMMETRIC, PETSC_TRUE));
-  PetscCall(MatSetOption(e->H, MAT_SYMMETRY_ETERNAL, PETSC_TRUE));
-  PetscCall(MatSetOption(e->H, MAT_NEW_NONZERO_LOCATION_ERR, PETSC_TRUE));
+  /* A new pattern goes into the same Mats (their nonzero state changes), so a
+     solver holding them sees the new pattern. */
+  for (PetscInt m = 0; m < 2; m++) {
+    Mat *M = m == 0 ? &e->H : &e->H_convex;
+    if (!*M) {
+      PetscCall(MatCreate(PETSC_COMM_SELF, M));
+      PetscCall(MatSetSizes(*M, 3 * n, 3 * n, 3 * n, 3 * n));
+      PetscCall(MatSetType(*M, MATSEQAIJ));
+      PetscCall(MatSetBlockSize(*M, 3));
+    }
+    PetscCall(MatSeqAIJSetPreallocationCSR(*M, ia, ja, NULL));
+    PetscCall(MatSetOption(*M, MAT_SYMMETRIC, PETSC_TRUE));
+    PetscCall(MatSetOption(*M, MAT_SYMMETRY_ETERNAL, PETSC_TRUE));
+    PetscCall(MatSetOption(*M, MAT_NEW_NONZERO_LOCATION_ERR, PETSC_TRUE));
+  }
   PetscCall(PetscFree2(ia, ja));
   e->pattern_valid = PETSC_TRUE;
   e->pattern_builds++;
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode FNEnergyHessian(FNEnergy e, const PetscReal *x, Mat *H)
+static PetscErrorCode Assemble(FNEnergy e, const PetscReal *x, PetscBool convex, Mat M)
 {
   PetscScalar    *values;
   FNHessianTarget target;
 
   PetscFunctionBeginUser;
-  PetscCall(UpdateTerms(e, x));
-  if (!e->pattern_valid) PetscCall(BuildPattern(e));
-  PetscCall(MatSeqAIJGetArrayWrite(e->H, &values));
+  PetscCall(MatSeqAIJGetArrayWrite(M, &values));
   PetscCall(PetscArrayzero(values, 9 * e->row_start[e->n_free]));
   target.stride = e->stride;
   target.values = values;
+  target.convex = convex;
   for (PetscInt t = 0; t < e->n_terms; t++) {
     target.npe     = e->term[t]->npe;
     target.element = e->term[t]->element;
     target.base    = e->base[t];
     PetscCall(e->term[t]->ops.hessian(e->term[t], x, &target));
   }
-  PetscCall(MatSeqAIJRestoreArrayWrite(e->H, &values));
+  PetscCall(MatSeqAIJRestoreArrayWrite(M, &values));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNEnergyHessian(FNEnergy e, const PetscReal *x, Mat *H)
+{
+  PetscFunctionBeginUser;
+  PetscCall(UpdateTerms(e, x));
+  if (!e->pattern_valid) PetscCall(BuildPattern(e));
+  PetscCall(Assemble(e, x, PETSC_FALSE, e->H));
   *H = e->H;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNEnergyConvexHessian(FNEnergy e, const PetscReal *x, Mat *P)
+{
+  PetscFunctionBeginUser;
+  PetscCall(UpdateTerms(e, x));
+  if (!e->pattern_valid) PetscCall(BuildPattern(e));
+  PetscCall(Assemble(e, x, PETSC_TRUE, e->H_convex));
+  *P = e->H_convex;
   PetscFunctionReturn(0);
 }
 

@@ -84,6 +84,7 @@ static PetscErrorCode Hessian(FNTerm term, const PetscReal *x, const FNHessianTa
               for (PetscInt r = 0; r < 2; r++) sum += coefficient[A][s] * coefficient[B][r] * h[s][r][i][j];
             local[(3 * A + i) * 9 + 3 * B + j] = -K * sum;
           }
+    if (target->convex) PetscCall(FNProjectPositiveSemidefinite(9, local));
     FNHessianAddElement(target, e, local);
   }
   PetscFunctionReturn(0);

@@ -1,5 +1,6 @@
 /* The loops shared by every term made of central pair interactions. */
 #include "fibrilnet.h"
+#include <petscblaslapack.h>
 
 PetscErrorCode FNPairTermEnergy(FNTerm term, const PetscReal *x, PetscReal *energy, PetscReal *gradient)
 {
@@ -31,7 +32,7 @@ PetscErrorCode FNPairTermHessian(FNTerm term, const PetscReal *x, const FNHessia
 
     PetscCall(FNSeparation(x, term->element[2 * e], term->element[2 * e + 1], d, &r));
     pair->potential(pair, e, r, &phi, &dphi, &d2phi);
-    FNPairLocalHessian(d, r, dphi, d2phi, local);
+    FNPairLocalHessian(d, r, dphi, d2phi, target->convex, local);
     FNHessianAddElement(target, e, local);
   }
   PetscFunctionReturn(0);
@@ -50,6 +51,27 @@ PetscErrorCode FNPairTermElementState(FNTerm term, const PetscReal *x, PetscReal
     pair->potential(pair, e, r, &phi, &dphi, &d2phi);
     if (energy) energy[e] = phi;
     if (strain) strain[e] = (r - ref) / ref;
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNProjectPositiveSemidefinite(PetscInt m, PetscReal *local)
+{
+  PetscBLASInt n = (PetscBLASInt)m, lwork = 64 * (PetscBLASInt)m, info;
+  PetscReal    eigenvalues[16], vectors[256], work[1024];
+
+  PetscFunctionBeginUser;
+  PetscCheck(m <= 16, PETSC_COMM_SELF, PETSC_ERR_SUP, "Elements of more than 16 unknowns are not supported (%" PetscInt_FMT ")", m);
+  PetscCall(PetscArraycpy(vectors, local, m * m));
+  PetscCallBLAS("LAPACKsyev", LAPACKsyev_("V", "U", &n, vectors, &n, eigenvalues, work, &lwork, &info));
+  PetscCheck(!info, PETSC_COMM_SELF, PETSC_ERR_LIB, "LAPACK syev failed (info %d)", (int)info);
+  if (eigenvalues[0] >= 0) PetscFunctionReturn(0);
+  /* local = Σ_k max(λ_k, 0) v_k v_kᵀ; the symmetric matrix's row-major and column-major layouts agree. */
+  PetscCall(PetscArrayzero(local, m * m));
+  for (PetscInt k = 0; k < m; k++) {
+    if (eigenvalues[k] <= 0) continue;
+    for (PetscInt i = 0; i < m; i++)
+      for (PetscInt j = 0; j < m; j++) local[i * m + j] += eigenvalues[k] * vectors[k * m + i] * vectors[k * m + j];
   }
   PetscFunctionReturn(0);
 }

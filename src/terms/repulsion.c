@@ -2,9 +2,10 @@
    Lennard-Jones, smooth WCA form by default or the paper's cut form.
    Its elements are the node pairs within range + skin (a Verlet list found
    with a cell list), rebuilt only once some node has moved more than half
-   the skin since the last build; the pair set, and so the Hessian pattern,
-   stays fixed in between. */
+   the skin relative to an affine fit of all displacements (ListMayBeIncomplete);
+   the pair set, and so the Hessian pattern, stays fixed in between. */
 #include "fibrilnet.h"
+#include <petscblaslapack.h>
 
 typedef struct {
   FNPairTerm            pair; /* first: the pair-term operations read it */
@@ -89,22 +90,55 @@ static PetscErrorCode BuildPairs(FNTerm term, const PetscReal *x, PetscBool *cha
   PetscFunctionReturn(0);
 }
 
+/* Whether the pair list may have missed a pair now inside the range. Under a
+   stretch every node moves, but neighbours move together: the displacements
+   since the build are split into their best affine fit a + B x and a
+   residual. A pair at least range + skin apart at the build is now at least
+   (range + skin)(1 - |B|) - 2 max|residual| apart, so the list stays complete
+   while that exceeds the range. Falls back to plain displacements when the
+   nodes are too few or flat for a fit. */
+static PetscErrorCode ListMayBeIncomplete(FNTerm term, const PetscReal *x, PetscBool *stale)
+{
+  Repulsion       *rep   = (Repulsion *)term->data;
+  const PetscInt   n     = term->net->n_nodes;
+  const PetscReal *x0    = rep->x_at_build;
+  PetscScalar      M[16] = {0}, coefficients[12] = {0}; /* normal equations; columns: d_x, d_y, d_z */
+  PetscBLASInt     four = 4, three = 3, pivots[4], info = 1;
+  PetscReal        residual2 = 0, B2 = 0;
+
+  PetscFunctionBeginUser;
+  for (PetscInt i = 0; i < n; i++) {
+    const PetscReal basis[4] = {1, x0[3 * i], x0[3 * i + 1], x0[3 * i + 2]};
+    for (PetscInt a = 0; a < 4; a++) {
+      for (PetscInt b = 0; b < 4; b++) M[4 * b + a] += basis[a] * basis[b];
+      for (PetscInt k = 0; k < 3; k++) coefficients[4 * k + a] += basis[a] * (x[3 * i + k] - x0[3 * i + k]);
+    }
+  }
+  if (n >= 4) PetscCallBLAS("LAPACKgesv", LAPACKgesv_(&four, &three, M, &four, pivots, coefficients, &four, &info));
+  if (info) PetscCall(PetscArrayzero(coefficients, 12)); /* no fit: plain displacements */
+  for (PetscInt k = 0; k < 3; k++)
+    for (PetscInt a = 1; a < 4; a++) B2 += PetscSqr(coefficients[4 * k + a]);
+  for (PetscInt i = 0; i < n; i++) {
+    PetscReal r2 = 0;
+    for (PetscInt k = 0; k < 3; k++) {
+      const PetscReal fit = coefficients[4 * k] + coefficients[4 * k + 1] * x0[3 * i] + coefficients[4 * k + 2] * x0[3 * i + 1] + coefficients[4 * k + 3] * x0[3 * i + 2];
+      r2 += PetscSqr(x[3 * i + k] - x0[3 * i + k] - fit);
+    }
+    residual2 = PetscMax(residual2, r2);
+  }
+  *stale = (PetscBool)(2 * PetscSqrtReal(residual2) + PetscSqrtReal(B2) * (rep->range + rep->skin) >= rep->skin);
+  PetscFunctionReturn(0);
+}
+
 static PetscErrorCode Update(FNTerm term, const PetscReal *x, PetscBool *changed)
 {
-  Repulsion *rep  = (Repulsion *)term->data;
-  PetscReal  max2 = 0;
+  Repulsion *rep   = (Repulsion *)term->data;
+  PetscBool  stale = PETSC_TRUE;
 
   PetscFunctionBeginUser;
   *changed = PETSC_FALSE;
-  if (rep->builds) {
-    for (PetscInt n = 0; n < term->net->n_nodes; n++) {
-      PetscReal d2 = 0;
-      for (PetscInt k = 0; k < 3; k++) d2 += PetscSqr(x[3 * n + k] - rep->x_at_build[3 * n + k]);
-      max2 = PetscMax(max2, d2);
-    }
-    if (max2 < 0.25 * rep->skin * rep->skin) PetscFunctionReturn(0);
-  }
-  PetscCall(BuildPairs(term, x, changed));
+  if (rep->builds) PetscCall(ListMayBeIncomplete(term, x, &stale));
+  if (stale) PetscCall(BuildPairs(term, x, changed));
   PetscFunctionReturn(0);
 }
 

@@ -1,5 +1,7 @@
 #include "fibrilnet.h"
 #include <errno.h>
+#include <sys/stat.h>
+#include <sys/types.h>
 
 PetscErrorCode FNFileWriteTemporary(const char path[], FNFileWriter writer, const void *ctx)
 {
@@ -36,5 +38,27 @@ PetscErrorCode FNFileWrite(const char path[], FNFileWriter writer, const void *c
     (void)remove(tmp);
     SETERRQ(PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "Cannot rename %s to %s: %s", tmp, path, strerror(error));
   }
+  PetscFunctionReturn(0);
+}
+
+/* mkdir -p: creates dir and any missing parents. */
+PetscErrorCode FNMakeDirectory(const char dir[])
+{
+  char        path[PETSC_MAX_PATH_LEN];
+  size_t      length;
+  struct stat st;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscStrlen(dir, &length));
+  PetscCheck(length > 0, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "-out: empty directory name");
+  PetscCheck(length < sizeof(path), PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "-out %s: path too long", dir);
+  PetscCall(PetscStrncpy(path, dir, sizeof(path)));
+  for (size_t i = 1; i <= length; i++) {
+    if (path[i] != '/' && path[i] != '\0') continue;
+    path[i] = '\0';
+    if (mkdir(path, 0777) != 0) PetscCheck(errno == EEXIST, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "-out %s: cannot create directory %s: %s", dir, path, strerror(errno));
+    if (i < length) path[i] = '/';
+  }
+  PetscCheck(stat(dir, &st) == 0 && S_ISDIR(st.st_mode), PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "-out %s: not a directory", dir);
   PetscFunctionReturn(0);
 }

@@ -1,0 +1,44 @@
+/* The quasi-static solver: a Newton solve (PETSc SNES) of the energy over the
+   free nodes at each strain increment, preconditioned by a lagged CHOLMOD
+   factorisation, with step control along the ramp. */
+#pragma once
+#include <petsc.h>
+#include "fibrilnet/energy.h"
+
+/* A PCSHELL holding a CHOLMOD Cholesky factor of the operator (+ β I). The
+   factor is kept (lagged) across Newton iterations and increments and redone
+   only when FNCholmodRequestRefactor() asked for it or the pattern changed;
+   when the matrix is not positive definite (floating pieces, buckling) the
+   factorisation is retried with a growing diagonal shift β. */
+typedef struct _p_FNCholmod *FNCholmod;
+PetscErrorCode               FNCholmodCreate(PC pc, FNCholmod *chol);
+PetscErrorCode               FNCholmodRequestRefactor(FNCholmod chol);
+/* Whether the next set-up with matrix P will factor it (so P must be current). */
+PetscErrorCode FNCholmodRefactorPending(FNCholmod chol, Mat P, PetscBool *pending);
+/* Factorisations done, time in them (s), the shift of the current factor. */
+PetscErrorCode FNCholmodGetStats(FNCholmod chol, PetscInt *factorizations, PetscReal *seconds, PetscReal *shift);
+
+/* One row of the stress-strain curve: an equilibrium state. */
+typedef struct {
+  PetscReal strain, stress;            /* -, MPa */
+  PetscReal term_energy[FN_MAX_TERMS]; /* pJ, in the energy's term order */
+  PetscReal energy;                    /* pJ */
+  PetscReal fibril_fraction;           /* of the elastic energy, in fibrils */
+  PetscInt  newton_its, linear_its, factorizations;
+  PetscReal gradient_norm, relative_gradient; /* µN; |g| / g0 of the increment */
+  PetscReal seconds;                          /* since the ramp started */
+  PetscReal progress;                         /* fraction of the strain path done */
+} FNRampRow;
+
+typedef struct _p_FNRamp *FNRamp;
+/* Reads the ramp's options (-strain_max, -strain_step, -ramp_rtol, ...) and
+   the solver's (-snes_*, -ksp_*, -pc_*), prescribes the grips. */
+PetscErrorCode FNRampCreate(FNEnergy energy, FNRamp *ramp);
+/* Runs the ramp; each accepted equilibrium is handed to the callback (which
+   may write it); *completed is false when the solver gave up before the end
+   of the strain path, with *message saying why. */
+typedef PetscErrorCode (*FNRampMonitor)(FNRamp ramp, const FNRampRow *row, const PetscReal *x, void *ctx);
+PetscErrorCode FNRampRun(FNRamp ramp, FNRampMonitor monitor, void *ctx, PetscBool *completed, const char **message);
+/* Strains the ramp must land on exactly (observables, snapshots). */
+PetscErrorCode FNRampSetStops(FNRamp ramp, PetscInt n, const PetscReal strains[]);
+PetscErrorCode FNRampDestroy(FNRamp *ramp);

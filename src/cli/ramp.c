@@ -1,0 +1,112 @@
+/* fibrilnet ramp: the quasi-static strain ramp of one network, generated or
+   read (-net). Writes DIR/curve.csv (one row per equilibrium), observables
+   and VTK snapshots at chosen strains, and one progress line per increment. */
+#include "fibrilnet.h"
+
+typedef struct {
+  char       dir[PETSC_MAX_PATH_LEN];
+  FNEnergy   energy;
+  PetscInt   n_rows, capacity;
+  FNRampRow *rows;
+  PetscReal  observe[64], snapshot[64];
+  PetscInt   n_observe, n_snapshot;
+} RampOutput;
+
+static PetscErrorCode WriteCurve(FILE *f, const void *ctx)
+{
+  const RampOutput  *out = (const RampOutput *)ctx;
+  const char *const *names;
+  PetscInt           n_names;
+
+  PetscFunctionBeginUser;
+  PetscCall(FNTermNames(&n_names, &names));
+  fprintf(f, "strain,stress");
+  for (PetscInt i = 0; i < n_names; i++) fprintf(f, ",energy_%s", names[i]);
+  fprintf(f, ",energy_total,fibril_energy_fraction,newton_its,linear_its,factorizations,gradient_norm,relative_gradient,seconds\n");
+  for (PetscInt r = 0; r < out->n_rows; r++) {
+    const FNRampRow *row = &out->rows[r];
+    fprintf(f, "%.10g,%.10g", (double)row->strain, (double)row->stress);
+    for (PetscInt i = 0; i < n_names; i++) {
+      PetscReal value = 0;
+      for (PetscInt t = 0; t < out->energy->n_terms; t++)
+        if (!strcmp(out->energy->term[t]->name, names[i])) value = row->term_energy[t];
+      fprintf(f, ",%.10g", (double)value);
+    }
+    fprintf(f, ",%.10g,%.6g,%" PetscInt_FMT ",%" PetscInt_FMT ",%" PetscInt_FMT ",%.4g,%.4g,%.4g\n", (double)row->energy, (double)row->fibril_fraction, row->newton_its, row->linear_its, row->factorizations, (double)row->gradient_norm,
+            (double)row->relative_gradient, (double)row->seconds);
+  }
+  PetscFunctionReturn(0);
+}
+
+static PetscBool IsListed(PetscReal strain, const PetscReal *list, PetscInt n)
+{
+  for (PetscInt i = 0; i < n; i++)
+    if (PetscAbsReal(list[i] - strain) <= 1e-9 * PetscMax(1, PetscAbsReal(strain))) return PETSC_TRUE;
+  return PETSC_FALSE;
+}
+
+static PetscErrorCode Monitor(FNRamp ramp, const FNRampRow *row, const PetscReal *x, void *ctx)
+{
+  RampOutput *out = (RampOutput *)ctx;
+  char        path[PETSC_MAX_PATH_LEN];
+
+  PetscFunctionBeginUser;
+  if (out->n_rows == out->capacity) {
+    FNRampRow *grown;
+    out->capacity = PetscMax(2 * out->capacity, 64);
+    PetscCall(PetscMalloc1(out->capacity, &grown));
+    PetscCall(PetscArraycpy(grown, out->rows, out->n_rows));
+    PetscCall(PetscFree(out->rows));
+    out->rows = grown;
+  }
+  out->rows[out->n_rows++] = *row;
+  PetscCall(PetscSNPrintf(path, sizeof(path), "%s/curve.csv", out->dir));
+  PetscCall(FNFileWrite(path, WriteCurve, out));
+  if (IsListed(row->strain, out->observe, out->n_observe)) PetscCall(FNObserve(out->energy, x, row->strain, out->dir));
+  if (IsListed(row->strain, out->snapshot, out->n_snapshot)) {
+    PetscCall(PetscSNPrintf(path, sizeof(path), "%s/snapshot_%.4f.vtk", out->dir, (double)row->strain));
+    PetscCall(FNWriteVTK(out->energy, x, path));
+  }
+  {
+    const PetscReal remaining = row->progress > 0 ? row->seconds * (1 - row->progress) / row->progress : 0;
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD, "strain %.5f  stress %10.5g MPa  newton %2" PetscInt_FMT "  cg %4" PetscInt_FMT "  factorizations %3" PetscInt_FMT "  |g|/g0 %8.2e  elapsed %7.1f s  remaining ~%.0f s\n", (double)row->strain,
+                          (double)row->stress, row->newton_its, row->linear_its, row->factorizations, (double)row->relative_gradient, (double)row->seconds, (double)remaining));
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNCommandRamp(void)
+{
+  RampOutput  out;
+  FNNetwork   net;
+  FNRamp      ramp;
+  PetscBool   completed;
+  const char *message;
+  PetscReal   stops[128];
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMemzero(&out, sizeof(out)));
+  PetscCall(PetscStrncpy(out.dir, "out", sizeof(out.dir)));
+  out.n_observe  = PETSC_STATIC_ARRAY_LENGTH(out.observe);
+  out.n_snapshot = PETSC_STATIC_ARRAY_LENGTH(out.snapshot);
+  PetscOptionsBegin(PETSC_COMM_WORLD, NULL, "fibrilnet ramp", NULL);
+  PetscCall(PetscOptionsString("-out", "Directory for curve.csv, observables and snapshots", NULL, out.dir, out.dir, sizeof(out.dir), NULL));
+  PetscCall(PetscOptionsRealArray("-observe_strains", "Strains at which to write the paper's observables (angles, energy per fibril and link)", NULL, out.observe, &out.n_observe, NULL));
+  PetscCall(PetscOptionsRealArray("-snapshot_strains", "Strains at which to write VTK snapshots", NULL, out.snapshot, &out.n_snapshot, NULL));
+  PetscOptionsEnd();
+  PetscCall(FNMakeDirectory(out.dir));
+  PetscCall(FNNetworkFromOptions(PETSC_COMM_WORLD, &net));
+  PetscCall(FNEnergyCreate(net, &out.energy));
+  PetscCall(FNRampCreate(out.energy, &ramp));
+  PetscCall(PetscArraycpy(stops, out.observe, out.n_observe));
+  PetscCall(PetscArraycpy(stops + out.n_observe, out.snapshot, out.n_snapshot));
+  PetscCall(FNRampSetStops(ramp, out.n_observe + out.n_snapshot, stops));
+  PetscCall(FNRampRun(ramp, Monitor, &out, &completed, &message));
+  if (completed) PetscCall(PetscPrintf(PETSC_COMM_WORLD, "ramp completed: %s; %" PetscInt_FMT " equilibria in %s/curve.csv\n", message, out.n_rows, out.dir));
+  PetscCall(PetscFree(out.rows));
+  PetscCall(FNRampDestroy(&ramp));
+  PetscCall(FNEnergyDestroy(&out.energy));
+  PetscCall(FNNetworkDestroy(&net));
+  PetscCheck(completed, PETSC_COMM_SELF, PETSC_ERR_NOT_CONVERGED, "ramp stopped: %s; the %" PetscInt_FMT " equilibria reached are in %s/curve.csv", message, out.n_rows, out.dir);
+  PetscFunctionReturn(0);
+}

@@ -1,0 +1,190 @@
+/* A CHOLMOD Cholesky factor as a PETSc preconditioner (PCSHELL). PETSc's own
+   CHOLMOD interface refactors whenever the matrix changes and stops on a
+   matrix that is not positive definite; this one lags the factor (a factor of
+   an earlier Hessian is an excellent preconditioner for CG on the current one)
+   and shifts the diagonal until the factorisation succeeds. */
+#include "fibrilnet.h"
+#include "fibrilnet/solver.h"
+#include <cholmod.h>
+
+struct _p_FNCholmod {
+  cholmod_common   common;
+  cholmod_factor  *factor;
+  cholmod_dense   *x, *y, *e; /* solve workspace */
+  Mat              analysed;  /* the matrix whose pattern was analysed */
+  PetscObjectState nonzero_state;
+  PetscBool        refactor; /* refactor at the next set-up */
+  PetscReal        shift;    /* β of the current factor, relative to the mean diagonal */
+  PetscInt         factorizations;
+  PetscReal        seconds;
+};
+
+/* The symmetric SeqAIJ matrix as CHOLMOD's CSC (the same arrays: CSR of a
+   symmetric matrix is its CSC), using the upper triangle. */
+static PetscErrorCode Wrap(Mat A, cholmod_sparse *S)
+{
+  const PetscInt    *ia, *ja;
+  const PetscScalar *values;
+  PetscInt           n;
+  PetscBool          done;
+
+  PetscFunctionBeginUser;
+  PetscCall(MatGetRowIJ(A, 0, PETSC_FALSE, PETSC_FALSE, &n, &ia, &ja, &done));
+  PetscCheck(done, PETSC_COMM_SELF, PETSC_ERR_SUP, "Cannot get the matrix's CSR arrays");
+  PetscCall(MatSeqAIJGetArrayRead(A, &values));
+  PetscCall(PetscMemzero(S, sizeof(*S)));
+  S->nrow   = (size_t)n;
+  S->ncol   = (size_t)n;
+  S->nzmax  = (size_t)ia[n];
+  S->p      = (void *)ia;
+  S->i      = (void *)ja;
+  S->x      = (void *)values;
+  S->stype  = 1;
+  S->itype  = CHOLMOD_INT;
+  S->xtype  = CHOLMOD_REAL;
+  S->dtype  = CHOLMOD_DOUBLE;
+  S->sorted = 1;
+  S->packed = 1;
+  PetscCall(MatSeqAIJRestoreArrayRead(A, &values));
+  PetscCall(MatRestoreRowIJ(A, 0, PETSC_FALSE, PETSC_FALSE, &n, &ia, &ja, &done));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode SetUp(PC pc)
+{
+  FNCholmod        chol;
+  Mat              A;
+  cholmod_sparse   S;
+  PetscObjectState state;
+  PetscReal        mean_diagonal, t0;
+  Vec              diagonal;
+  PetscInt         n;
+
+  PetscFunctionBeginUser;
+  PetscCall(PCShellGetContext(pc, &chol));
+  PetscCall(PCGetOperators(pc, NULL, &A));
+  PetscCall(MatGetNonzeroState(A, &state));
+  if (A != chol->analysed || state != chol->nonzero_state) {
+    if (chol->factor) cholmod_free_factor(&chol->factor, &chol->common);
+    PetscCall(Wrap(A, &S));
+    chol->factor = cholmod_analyze(&S, &chol->common);
+    PetscCheck(chol->factor, PETSC_COMM_SELF, PETSC_ERR_LIB, "CHOLMOD analysis failed (status %d)", chol->common.status);
+    chol->analysed      = A;
+    chol->nonzero_state = state;
+    chol->refactor      = PETSC_TRUE;
+  }
+  if (!chol->refactor) PetscFunctionReturn(0);
+
+  t0 = MPI_Wtime();
+  PetscCall(MatCreateVecs(A, &diagonal, NULL));
+  PetscCall(MatGetDiagonal(A, diagonal));
+  PetscCall(VecSum(diagonal, &mean_diagonal));
+  PetscCall(VecGetSize(diagonal, &n));
+  PetscCall(VecDestroy(&diagonal));
+  mean_diagonal = n ? PetscAbsReal(mean_diagonal) / n : 1;
+  PetscCall(Wrap(A, &S));
+  /* Try the previous shift reduced, so a shift is dropped once no longer needed. */
+  chol->shift = chol->shift > 1e-10 ? chol->shift / 10 : 0;
+  for (;;) {
+    double beta[2] = {chol->shift * mean_diagonal, 0};
+    int    ok      = cholmod_factorize_p(&S, beta, NULL, 0, chol->factor, &chol->common);
+    if (ok && chol->common.status == CHOLMOD_OK && chol->factor->minor == chol->factor->n) break;
+    PetscCheck(chol->common.status == CHOLMOD_NOT_POSDEF || chol->common.status == CHOLMOD_OK, PETSC_COMM_SELF, PETSC_ERR_LIB, "CHOLMOD factorisation failed (status %d)", chol->common.status);
+    PetscCheck(chol->shift < 1e4, PETSC_COMM_SELF, PETSC_ERR_MAT_CH_ZRPVT, "The Hessian stays indefinite even with a diagonal shift of %g times its mean diagonal", (double)chol->shift);
+    chol->shift = chol->shift > 0 ? 10 * chol->shift : 1e-10;
+    PetscCall(PetscInfo(pc, "Hessian not positive definite: refactoring with a shift of %g of the mean diagonal\n", (double)chol->shift));
+  }
+  chol->refactor = PETSC_FALSE;
+  chol->factorizations++;
+  chol->seconds += MPI_Wtime() - t0;
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode Apply(PC pc, Vec b, Vec x)
+{
+  FNCholmod          chol;
+  cholmod_dense      B;
+  const PetscScalar *rhs;
+  PetscScalar       *out;
+  PetscInt           n;
+
+  PetscFunctionBeginUser;
+  PetscCall(PCShellGetContext(pc, &chol));
+  PetscCall(VecGetLocalSize(b, &n));
+  PetscCall(VecGetArrayRead(b, &rhs));
+  PetscCall(PetscMemzero(&B, sizeof(B)));
+  B.nrow  = (size_t)n;
+  B.ncol  = 1;
+  B.nzmax = (size_t)n;
+  B.d     = (size_t)n;
+  B.x     = (void *)rhs;
+  B.xtype = CHOLMOD_REAL;
+  B.dtype = CHOLMOD_DOUBLE;
+  PetscCheck(cholmod_solve2(CHOLMOD_A, chol->factor, &B, NULL, &chol->x, NULL, &chol->y, &chol->e, &chol->common), PETSC_COMM_SELF, PETSC_ERR_LIB, "CHOLMOD solve failed (status %d)", chol->common.status);
+  PetscCall(VecRestoreArrayRead(b, &rhs));
+  PetscCall(VecGetArrayWrite(x, &out));
+  PetscCall(PetscArraycpy(out, (const PetscScalar *)chol->x->x, n));
+  PetscCall(VecRestoreArrayWrite(x, &out));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode Destroy(PC pc)
+{
+  FNCholmod chol;
+
+  PetscFunctionBeginUser;
+  PetscCall(PCShellGetContext(pc, &chol));
+  if (chol->factor) cholmod_free_factor(&chol->factor, &chol->common);
+  if (chol->x) cholmod_free_dense(&chol->x, &chol->common);
+  if (chol->y) cholmod_free_dense(&chol->y, &chol->common);
+  if (chol->e) cholmod_free_dense(&chol->e, &chol->common);
+  cholmod_finish(&chol->common);
+  PetscCall(PetscFree(chol));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNCholmodCreate(PC pc, FNCholmod *chol_out)
+{
+  FNCholmod chol;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscNew(&chol));
+  cholmod_start(&chol->common);
+  chol->common.print                      = 0; /* statuses are checked here, not printed */
+  chol->common.quick_return_if_not_posdef = 1;
+  chol->refactor                          = PETSC_TRUE;
+  PetscCall(PCSetType(pc, PCSHELL));
+  PetscCall(PCShellSetName(pc, "CHOLMOD Cholesky, lagged, shifted when not positive definite"));
+  PetscCall(PCShellSetContext(pc, chol));
+  PetscCall(PCShellSetSetUp(pc, SetUp));
+  PetscCall(PCShellSetApply(pc, Apply));
+  PetscCall(PCShellSetDestroy(pc, Destroy));
+  *chol_out = chol;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNCholmodRequestRefactor(FNCholmod chol)
+{
+  PetscFunctionBeginUser;
+  chol->refactor = PETSC_TRUE;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNCholmodRefactorPending(FNCholmod chol, Mat P, PetscBool *pending)
+{
+  PetscObjectState state;
+
+  PetscFunctionBeginUser;
+  PetscCall(MatGetNonzeroState(P, &state));
+  *pending = (PetscBool)(chol->refactor || P != chol->analysed || state != chol->nonzero_state);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNCholmodGetStats(FNCholmod chol, PetscInt *factorizations, PetscReal *seconds, PetscReal *shift)
+{
+  PetscFunctionBeginUser;
+  if (factorizations) *factorizations = chol->factorizations;
+  if (seconds) *seconds = chol->seconds;
+  if (shift) *shift = chol->shift;
+  PetscFunctionReturn(0);
+}

@@ -1,0 +1,348 @@
+/* The paper's observables at one strain (angle histogram, distributions of
+   elastic energy per fibril and per cross-link, the fibrils' share of the
+   elastic energy) and VTK snapshots. Everything is read from positions x and
+   the terms' per-element state; nothing here changes the energy or x. Terms
+   are looked up by name, and a term left out by -terms counts as zero energy. */
+#include "fibrilnet.h"
+
+typedef struct {
+  PetscReal angle_bin;   /* degrees */
+  PetscInt  energy_bins; /* linear bins from 0 to the maximum */
+} ObserveOptions;
+
+static PetscErrorCode ObserveOptionsFromOptions(ObserveOptions *o)
+{
+  PetscFunctionBeginUser;
+  PetscOptionsBegin(PETSC_COMM_WORLD, NULL, "Observables", NULL);
+  o->angle_bin = 5;
+  PetscCall(PetscOptionsReal("-observe_angle_bin", "Bin width of the segment-angle histogram (degrees, 0-90]", NULL, o->angle_bin, &o->angle_bin, NULL));
+  o->energy_bins = 30;
+  PetscCall(PetscOptionsInt("-observe_energy_bins", "Number of bins of the energy-per-fibril and energy-per-link histograms", NULL, o->energy_bins, &o->energy_bins, NULL));
+  PetscOptionsEnd();
+  PetscCheck(o->angle_bin > 0 && o->angle_bin <= 90, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-observe_angle_bin %g: must be in (0, 90] degrees", (double)o->angle_bin);
+  PetscCheck(o->energy_bins >= 1, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-observe_energy_bins %" PetscInt_FMT ": must be at least 1", o->energy_bins);
+  PetscFunctionReturn(0);
+}
+
+/* The term called name, or NULL when -terms left it out. */
+static FNTerm FindTerm(FNEnergy energy, const char name[])
+{
+  for (PetscInt t = 0; t < energy->n_terms; t++)
+    if (!strcmp(energy->term[t]->name, name)) return energy->term[t];
+  return NULL;
+}
+
+/* The term's energy at x (0 when absent). */
+static PetscErrorCode TermEnergy(FNEnergy energy, const char name[], const PetscReal *x, PetscReal *value)
+{
+  const FNTerm term = FindTerm(energy, name);
+
+  PetscFunctionBeginUser;
+  *value = 0;
+  if (term) PetscCall(term->ops.energy(term, x, value, NULL));
+  PetscFunctionReturn(0);
+}
+
+/* Per-element energy and strain of the term called name, which must have
+   n_expected elements; both arrays are NULL when the term is absent. */
+static PetscErrorCode TermElementState(FNEnergy energy, const char name[], PetscInt n_expected, const PetscReal *x, PetscReal **element_energy, PetscReal **element_strain)
+{
+  const FNTerm term = FindTerm(energy, name);
+
+  PetscFunctionBeginUser;
+  *element_energy = NULL;
+  if (element_strain) *element_strain = NULL;
+  if (!term) PetscFunctionReturn(0);
+  PetscCheck(term->n_elements == n_expected, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONGSTATE, "Term %s has %" PetscInt_FMT " elements but the network has %" PetscInt_FMT, name, term->n_elements, n_expected);
+  PetscCall(PetscMalloc1(PetscMax(n_expected, 1), element_energy));
+  if (element_strain) PetscCall(PetscMalloc1(PetscMax(n_expected, 1), element_strain));
+  PetscCall(term->ops.element_state(term, x, *element_energy, element_strain ? *element_strain : NULL));
+  PetscFunctionReturn(0);
+}
+
+/* Elastic energy per fibril (stretch of its segments + bending at its
+   interior nodes) and per cross-link (its four springs), pJ. */
+typedef struct {
+  PetscInt   n_fibrils, n_links;
+  PetscReal *fibril, *link; /* n_fibrils and n_links values */
+  PetscReal  stretch, bend, link_total;
+} EnergyPartition;
+
+static PetscErrorCode EnergyPartitionCompute(FNEnergy energy, const PetscReal *x, EnergyPartition *p)
+{
+  const FNNetwork net = energy->net;
+  PetscReal      *stretch, *bend, *link;
+
+  PetscFunctionBeginUser;
+  p->n_fibrils = net->n_fibrils;
+  p->n_links   = net->n_links;
+  p->stretch = p->bend = p->link_total = 0;
+  PetscCall(PetscCalloc2(PetscMax(p->n_fibrils, 1), &p->fibril, PetscMax(p->n_links, 1), &p->link));
+  PetscCall(TermElementState(energy, "stretch", net->n_segments, x, &stretch, NULL));
+  PetscCall(TermElementState(energy, "bend", net->n_bends, x, &bend, NULL));
+  PetscCall(TermElementState(energy, "link", FN_LINK_SPRINGS * net->n_links, x, &link, NULL));
+  if (stretch) {
+    for (PetscInt s = 0; s < net->n_segments; s++) {
+      const PetscInt f = net->fibril[net->segment[2 * s]];
+      PetscAssert(f >= 0 && f < p->n_fibrils, PETSC_COMM_SELF, PETSC_ERR_PLIB, "Segment %" PetscInt_FMT " belongs to fibril %" PetscInt_FMT " of %" PetscInt_FMT, s, f, p->n_fibrils);
+      p->fibril[f] += stretch[s];
+      p->stretch += stretch[s];
+    }
+  }
+  if (bend) {
+    for (PetscInt b = 0; b < net->n_bends; b++) {
+      const PetscInt f = net->fibril[net->bend[3 * b + 1]];
+      PetscAssert(f >= 0 && f < p->n_fibrils, PETSC_COMM_SELF, PETSC_ERR_PLIB, "Bend %" PetscInt_FMT " belongs to fibril %" PetscInt_FMT " of %" PetscInt_FMT, b, f, p->n_fibrils);
+      p->fibril[f] += bend[b];
+      p->bend += bend[b];
+    }
+  }
+  if (link) {
+    for (PetscInt l = 0; l < net->n_links; l++)
+      for (PetscInt k = 0; k < FN_LINK_SPRINGS; k++) p->link[l] += link[FN_LINK_SPRINGS * l + k];
+    for (PetscInt l = 0; l < net->n_links; l++) p->link_total += p->link[l];
+  }
+  PetscCall(PetscFree(stretch));
+  PetscCall(PetscFree(bend));
+  PetscCall(PetscFree(link));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode EnergyPartitionDestroy(EnergyPartition *p)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscFree2(p->fibril, p->link));
+  PetscFunctionReturn(0);
+}
+
+static PetscReal FibrilFraction(PetscReal fibril, PetscReal link)
+{
+  return fibril + link > 0 ? fibril / (fibril + link) : 0;
+}
+
+/* ---- angle histogram ---- */
+
+typedef struct {
+  PetscReal strain, width;
+  PetscInt  n_bins, n_segments;
+  PetscInt *count;
+} AngleHistogram;
+
+/* θ in [0, 90] degrees between the segment p-q and the y axis. */
+static PetscErrorCode SegmentAngle(const PetscReal *x, PetscInt p, PetscInt q, PetscReal *theta)
+{
+  PetscReal d[3], r;
+
+  PetscFunctionBeginUser;
+  PetscCall(FNSeparation(x, p, q, d, &r));
+  *theta = PetscAcosReal(PetscMin(PetscAbsReal(d[1]) / r, 1.0)) * 180 / PETSC_PI;
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode WriteAngles(FILE *f, const void *ctx)
+{
+  const AngleHistogram *h = (const AngleHistogram *)ctx;
+
+  PetscFunctionBeginUser;
+  fprintf(f, "# strain=%.9g segments=%" PetscInt_FMT " bin_deg=%.9g (angle between segment and the loading axis y; an isotropic network gives fraction ~ sin(theta))\n", (double)h->strain, h->n_segments, (double)h->width);
+  fprintf(f, "theta_low_deg,theta_high_deg,count,fraction\n");
+  for (PetscInt b = 0; b < h->n_bins; b++) {
+    const PetscReal low = b * h->width, high = PetscMin((b + 1) * h->width, 90.0);
+    fprintf(f, "%.9g,%.9g,%" PetscInt_FMT ",%.9g\n", (double)low, (double)high, h->count[b], h->n_segments ? (double)h->count[b] / (double)h->n_segments : 0.0);
+  }
+  PetscFunctionReturn(0);
+}
+
+/* ---- energy histograms ---- */
+
+typedef struct {
+  const char      *what; /* "fibrils" or "links" */
+  PetscReal        strain;
+  PetscInt         n, n_bins;
+  const PetscReal *value; /* n energies, pJ */
+  PetscReal        fibril_fraction;
+} EnergyHistogram;
+
+/* Linear bins from 0 to the maximum energy; when every energy is 0 (or the
+   set is empty) the bins span a nominal 0-1 pJ so no width is zero. */
+static PetscErrorCode WriteEnergies(FILE *f, const void *ctx)
+{
+  const EnergyHistogram *h     = (const EnergyHistogram *)ctx;
+  PetscReal              total = 0, maximum = 0, mean, upper, width;
+  PetscInt              *count;
+
+  PetscFunctionBeginUser;
+  for (PetscInt i = 0; i < h->n; i++) {
+    total += h->value[i];
+    maximum = PetscMax(maximum, h->value[i]);
+  }
+  mean  = h->n ? total / h->n : 0;
+  upper = maximum > 0 ? maximum : 1;
+  width = upper / h->n_bins;
+  PetscCall(PetscCalloc1(h->n_bins, &count));
+  for (PetscInt i = 0; i < h->n; i++) {
+    const PetscInt b = (PetscInt)PetscFloorReal(h->value[i] / width);
+    count[PetscMin(PetscMax(b, 0), h->n_bins - 1)]++;
+  }
+  fprintf(f, "# strain=%.9g %s=%" PetscInt_FMT " total_pJ=%.17g mean_pJ=%.17g max_pJ=%.17g fibril_energy_fraction=%.17g (for an exponential distribution the mean is its decay scale)\n", (double)h->strain, h->what, h->n, (double)total, (double)mean,
+          (double)maximum, (double)h->fibril_fraction);
+  fprintf(f, "energy_low_pJ,energy_high_pJ,count,density\n");
+  for (PetscInt b = 0; b < h->n_bins; b++) {
+    const PetscReal low = b * width, high = b + 1 == h->n_bins ? upper : (b + 1) * width;
+    fprintf(f, "%.9g,%.9g,%" PetscInt_FMT ",%.9g\n", (double)low, (double)high, count[b], h->n ? (double)count[b] / ((double)h->n * (double)width) : 0.0);
+  }
+  PetscCall(PetscFree(count));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNObserve(FNEnergy energy, const PetscReal *x, PetscReal strain, const char dir[])
+{
+  const FNNetwork net = energy->net;
+  ObserveOptions  options;
+  AngleHistogram  angles;
+  EnergyPartition partition;
+  EnergyHistogram histogram;
+  PetscBool       exists;
+  char            path[PETSC_MAX_PATH_LEN];
+
+  PetscFunctionBeginUser;
+  PetscCall(ObserveOptionsFromOptions(&options));
+  PetscCall(PetscTestDirectory(dir, 'r', &exists));
+  if (!exists) PetscCall(PetscMkdir(dir));
+
+  angles.strain     = strain;
+  angles.width      = options.angle_bin;
+  angles.n_bins     = (PetscInt)PetscCeilReal(90 / options.angle_bin - 1e-9);
+  angles.n_bins     = PetscMax(angles.n_bins, 1);
+  angles.n_segments = net->n_segments;
+  PetscCall(PetscCalloc1(angles.n_bins, &angles.count));
+  for (PetscInt s = 0; s < net->n_segments; s++) {
+    PetscReal theta = 0;
+    PetscCall(SegmentAngle(x, net->segment[2 * s], net->segment[2 * s + 1], &theta));
+    angles.count[PetscMin((PetscInt)PetscFloorReal(theta / options.angle_bin), angles.n_bins - 1)]++;
+  }
+  PetscCall(PetscSNPrintf(path, sizeof(path), "%s/angles_%.4f.csv", dir, (double)strain));
+  PetscCall(FNFileWrite(path, WriteAngles, &angles));
+  PetscCall(PetscFree(angles.count));
+
+  PetscCall(EnergyPartitionCompute(energy, x, &partition));
+  histogram.strain          = strain;
+  histogram.n_bins          = options.energy_bins;
+  histogram.fibril_fraction = FibrilFraction(partition.stretch + partition.bend, partition.link_total);
+  histogram.what            = "fibrils";
+  histogram.n               = partition.n_fibrils;
+  histogram.value           = partition.fibril;
+  PetscCall(PetscSNPrintf(path, sizeof(path), "%s/fibril_energy_%.4f.csv", dir, (double)strain));
+  PetscCall(FNFileWrite(path, WriteEnergies, &histogram));
+  histogram.what  = "links";
+  histogram.n     = partition.n_links;
+  histogram.value = partition.link;
+  PetscCall(PetscSNPrintf(path, sizeof(path), "%s/link_energy_%.4f.csv", dir, (double)strain));
+  PetscCall(FNFileWrite(path, WriteEnergies, &histogram));
+  PetscCall(EnergyPartitionDestroy(&partition));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNFibrilEnergyFraction(FNEnergy energy, const PetscReal *x, PetscReal *fraction)
+{
+  PetscReal stretch, bend, link;
+
+  PetscFunctionBeginUser;
+  PetscCall(TermEnergy(energy, "stretch", x, &stretch));
+  PetscCall(TermEnergy(energy, "bend", x, &bend));
+  PetscCall(TermEnergy(energy, "link", x, &link));
+  *fraction = FibrilFraction(stretch + bend, link);
+  PetscFunctionReturn(0);
+}
+
+/* ---- VTK ---- */
+
+typedef struct {
+  FNNetwork        net;
+  const PetscReal *x;
+  PetscInt         n_lines;
+  PetscReal       *strain, *energy; /* per line: segments, then link springs */
+  PetscReal       *bend_energy;     /* per node: bending energy at the node (pJ) */
+} VTKData;
+
+static PetscErrorCode WriteVTK(FILE *f, const void *ctx)
+{
+  const VTKData  *v         = (const VTKData *)ctx;
+  const FNNetwork net       = v->net;
+  const PetscInt  n_springs = FN_LINK_SPRINGS * net->n_links;
+
+  PetscFunctionBeginUser;
+  fprintf(f, "# vtk DataFile Version 3.0\n");
+  fprintf(f, "fibrilnet network: %" PetscInt_FMT " nodes, %" PetscInt_FMT " segments, %" PetscInt_FMT " link springs; um, pJ\n", net->n_nodes, net->n_segments, n_springs);
+  fprintf(f, "ASCII\nDATASET POLYDATA\n");
+  fprintf(f, "POINTS %" PetscInt_FMT " double\n", net->n_nodes);
+  for (PetscInt n = 0; n < net->n_nodes; n++) fprintf(f, "%.9g %.9g %.9g\n", (double)v->x[3 * n], (double)v->x[3 * n + 1], (double)v->x[3 * n + 2]);
+  fprintf(f, "LINES %" PetscInt_FMT " %" PetscInt_FMT "\n", v->n_lines, 3 * v->n_lines);
+  for (PetscInt s = 0; s < net->n_segments; s++) fprintf(f, "2 %" PetscInt_FMT " %" PetscInt_FMT "\n", net->segment[2 * s], net->segment[2 * s + 1]);
+  for (PetscInt s = 0; s < n_springs; s++) fprintf(f, "2 %" PetscInt_FMT " %" PetscInt_FMT "\n", net->link_spring[2 * s], net->link_spring[2 * s + 1]);
+  fprintf(f, "CELL_DATA %" PetscInt_FMT "\n", v->n_lines);
+  fprintf(f, "SCALARS kind int 1\nLOOKUP_TABLE default\n");
+  for (PetscInt l = 0; l < v->n_lines; l++) fprintf(f, "%d\n", l < net->n_segments ? 0 : 1);
+  fprintf(f, "SCALARS strain double 1\nLOOKUP_TABLE default\n");
+  for (PetscInt l = 0; l < v->n_lines; l++) fprintf(f, "%.9g\n", (double)v->strain[l]);
+  fprintf(f, "SCALARS energy double 1\nLOOKUP_TABLE default\n");
+  for (PetscInt l = 0; l < v->n_lines; l++) fprintf(f, "%.9g\n", (double)v->energy[l]);
+  fprintf(f, "POINT_DATA %" PetscInt_FMT "\n", net->n_nodes);
+  fprintf(f, "SCALARS fibril int 1\nLOOKUP_TABLE default\n");
+  for (PetscInt n = 0; n < net->n_nodes; n++) fprintf(f, "%" PetscInt_FMT "\n", net->fibril[n]);
+  fprintf(f, "SCALARS grip int 1\nLOOKUP_TABLE default\n");
+  for (PetscInt n = 0; n < net->n_nodes; n++) fprintf(f, "%" PetscInt_FMT "\n", net->grip[n]);
+  fprintf(f, "SCALARS bend_energy double 1\nLOOKUP_TABLE default\n");
+  for (PetscInt n = 0; n < net->n_nodes; n++) fprintf(f, "%.9g\n", (double)v->bend_energy[n]);
+  PetscFunctionReturn(0);
+}
+
+/* Strain (r - rest)/rest and energy of n pair elements into strain[], energy[]:
+   from the term called name when present, geometric strain and zero energy
+   when -terms left it out. */
+static PetscErrorCode PairLineState(FNEnergy energy, const char name[], const PetscReal *x, PetscInt n, const PetscInt *pair, const PetscReal *rest, PetscReal *strain, PetscReal *line_energy)
+{
+  PetscReal *term_energy, *term_strain;
+
+  PetscFunctionBeginUser;
+  PetscCall(TermElementState(energy, name, n, x, &term_energy, &term_strain));
+  for (PetscInt e = 0; e < n; e++) {
+    if (term_energy) {
+      strain[e]      = term_strain[e];
+      line_energy[e] = term_energy[e];
+    } else {
+      PetscReal d[3], r;
+      PetscCall(FNSeparation(x, pair[2 * e], pair[2 * e + 1], d, &r));
+      strain[e]      = (r - rest[e]) / rest[e];
+      line_energy[e] = 0;
+    }
+  }
+  PetscCall(PetscFree(term_energy));
+  PetscCall(PetscFree(term_strain));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNWriteVTK(FNEnergy energy, const PetscReal *x, const char path[])
+{
+  const FNNetwork net       = energy->net;
+  const PetscInt  n_springs = FN_LINK_SPRINGS * net->n_links;
+  VTKData         v;
+  PetscReal      *bend;
+
+  PetscFunctionBeginUser;
+  v.net     = net;
+  v.x       = x;
+  v.n_lines = net->n_segments + n_springs;
+  PetscCall(PetscMalloc2(PetscMax(v.n_lines, 1), &v.strain, PetscMax(v.n_lines, 1), &v.energy));
+  PetscCall(PetscCalloc1(PetscMax(net->n_nodes, 1), &v.bend_energy));
+  PetscCall(PairLineState(energy, "stretch", x, net->n_segments, net->segment, net->segment_rest, v.strain, v.energy));
+  PetscCall(PairLineState(energy, "link", x, n_springs, net->link_spring, net->link_rest, v.strain + net->n_segments, v.energy + net->n_segments));
+  PetscCall(TermElementState(energy, "bend", net->n_bends, x, &bend, NULL));
+  if (bend)
+    for (PetscInt b = 0; b < net->n_bends; b++) v.bend_energy[net->bend[3 * b + 1]] += bend[b];
+  PetscCall(FNFileWrite(path, WriteVTK, &v));
+  PetscCall(PetscFree(bend));
+  PetscCall(PetscFree2(v.strain, v.energy));
+  PetscCall(PetscFree(v.bend_energy));
+  PetscFunctionReturn(0);
+}

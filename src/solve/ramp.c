@@ -1,0 +1,539 @@
+/* The quasi-static strain ramp. At each increment the moving grip is set to
+   the new strain and the energy is minimised over the free nodes by PETSc's
+   SNES (newtonls): the gradient is the function, the exact Hessian its
+   Jacobian, the energy its objective. Linear systems are solved by CG
+   preconditioned with a lagged CHOLMOD factor (solve/cholmod.c) of the
+   Hessian's element-wise convex part, which stays positive definite where
+   the Hessian is not, refactored only when CG needs many iterations. The line
+   search tests the energy while its change is above round-off and the
+   gradient norm below that, so tight tolerances stay reachable. Increments
+   start from a secant predictor (an affine one at the first) and are cut when
+   a solve fails and grown back when solves are easy. */
+#include "fibrilnet.h"
+
+struct _p_FNRamp {
+  FNEnergy   energy;
+  FNNetwork  net;
+  PetscReal *x, *x_reference, *gradient; /* all nodes */
+  PetscReal  L0, section, y_fixed_top;
+  PetscReal  strain; /* prescribed at the grips now */
+
+  /* options */
+  PetscReal strain_max, strain_step, strain_step_min, strain_step_max;
+  PetscReal path[32]; /* strains to ramp through in turn, from 0 */
+  PetscInt  n_path;
+  PetscReal rtol, atol;
+  PetscInt  easy_its, refactor_its;
+  PetscReal max_displacement;
+
+  SNES       snes;
+  FNCholmod  chol; /* NULL when the user chose another -pc_type */
+  Vec        u, u_saved, u_previous;
+  PetscReal  g0;                             /* gradient norm the increment starts from */
+  PetscInt   factorizations_seen, fresh_its; /* CG iterations with the newest factor's first use */
+  PetscInt   n_stops;
+  PetscReal *stops; /* strains the ramp must land on, sorted */
+};
+
+static PetscErrorCode SetPrescribed(FNRamp ramp, PetscReal strain)
+{
+  const FNNetwork net = ramp->net;
+
+  PetscFunctionBeginUser;
+  for (PetscInt n = 0; n < net->n_nodes; n++) {
+    if (ramp->energy->dof[n] >= 0) continue;
+    for (PetscInt k = 0; k < 3; k++) ramp->x[3 * n + k] = ramp->x_reference[3 * n + k];
+    if (net->grip[n] == FN_GRIP_MOVING) ramp->x[3 * n + 1] += strain * ramp->L0;
+  }
+  ramp->strain = strain;
+  PetscFunctionReturn(0);
+}
+
+/* Free-node unknowns u into the full positions x, and back. */
+static PetscErrorCode Scatter(FNRamp ramp, Vec u)
+{
+  const PetscScalar *a;
+
+  PetscFunctionBeginUser;
+  PetscCall(VecGetArrayRead(u, &a));
+  for (PetscInt n = 0; n < ramp->net->n_nodes; n++) {
+    const PetscInt d = ramp->energy->dof[n];
+    if (d >= 0)
+      for (PetscInt k = 0; k < 3; k++) ramp->x[3 * n + k] = a[3 * d + k];
+  }
+  PetscCall(VecRestoreArrayRead(u, &a));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode Gather(FNRamp ramp, const PetscReal *full, Vec u)
+{
+  PetscScalar *a;
+
+  PetscFunctionBeginUser;
+  PetscCall(VecGetArrayWrite(u, &a));
+  for (PetscInt n = 0; n < ramp->net->n_nodes; n++) {
+    const PetscInt d = ramp->energy->dof[n];
+    if (d >= 0)
+      for (PetscInt k = 0; k < 3; k++) a[3 * d + k] = full[3 * n + k];
+  }
+  PetscCall(VecRestoreArrayWrite(u, &a));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode FormObjective(SNES snes, Vec u, PetscReal *E, void *ctx)
+{
+  FNRamp ramp = (FNRamp)ctx;
+
+  PetscFunctionBeginUser;
+  PetscCall(Scatter(ramp, u));
+  PetscCall(FNEnergyEvaluate(ramp->energy, ramp->x, NULL, E, NULL));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode FormGradient(SNES snes, Vec u, Vec g, void *ctx)
+{
+  FNRamp    ramp = (FNRamp)ctx;
+  PetscReal E;
+
+  PetscFunctionBeginUser;
+  PetscCall(Scatter(ramp, u));
+  PetscCall(FNEnergyEvaluate(ramp->energy, ramp->x, NULL, &E, ramp->gradient));
+  PetscCall(Gather(ramp, ramp->gradient, g));
+  if (PetscIsInfOrNanReal(E)) PetscCall(SNESSetFunctionDomainError(snes));
+  PetscFunctionReturn(0);
+}
+
+/* The exact Hessian, and its element-wise convex part as the matrix the
+   preconditioner is built from, assembled only when it will be factored. */
+static PetscErrorCode FormHessian(SNES snes, Vec u, Mat J, Mat P, void *ctx)
+{
+  FNRamp    ramp = (FNRamp)ctx;
+  Mat       H, H_convex;
+  PetscBool needed = PETSC_TRUE;
+
+  PetscFunctionBeginUser;
+  PetscCall(Scatter(ramp, u));
+  PetscCall(FNEnergyHessian(ramp->energy, ramp->x, &H));
+  if (ramp->chol) PetscCall(FNCholmodRefactorPending(ramp->chol, P, &needed));
+  if (needed) PetscCall(FNEnergyConvexHessian(ramp->energy, ramp->x, &H_convex));
+  PetscFunctionReturn(0);
+}
+
+/* After each linear solve: a slow CG asks for a fresh factor. Where CG met
+   negative curvature (the Hessian is indefinite: buckling, compressed
+   contacts, or a mechanism whose curvature is zero to round-off) its iterate
+   so far is kept: a truncated Newton step, a descent direction. Only when
+   that happens at the first iteration does the step become the
+   preconditioned gradient step P⁻¹g (descent, since P is positive definite). */
+static PetscErrorCode PostSolve(KSP ksp, Vec b, Vec x, void *ctx)
+{
+  FNRamp             ramp = (FNRamp)ctx;
+  KSPConvergedReason reason;
+  PetscInt           its;
+
+  PetscFunctionBeginUser;
+  PetscCall(KSPGetConvergedReason(ksp, &reason));
+  PetscCall(KSPGetIterationNumber(ksp, &its));
+  if (reason == KSP_DIVERGED_INDEFINITE_MAT && its == 0) {
+    PC pc;
+    PetscCall(KSPGetPC(ksp, &pc));
+    PetscCall(PCApply(pc, b, x));
+    PetscCall(PetscInfo(ksp, "Negative curvature at the first CG iteration: taking the preconditioned gradient step\n"));
+  } else if (reason == KSP_DIVERGED_INDEFINITE_MAT)
+    PetscCall(PetscInfo(ksp, "Negative curvature after %" PetscInt_FMT " CG iterations: taking the truncated Newton step\n", its));
+  if (ramp->chol) {
+    /* A fresh factor sets the count to beat: where the convex part is far
+       from the Hessian (floppy networks), even a fresh factor needs many CG
+       iterations, and refactoring would not help. */
+    PetscInt factorizations;
+    PetscCall(FNCholmodGetStats(ramp->chol, &factorizations, NULL, NULL));
+    if (factorizations != ramp->factorizations_seen) {
+      ramp->factorizations_seen = factorizations;
+      ramp->fresh_its           = its;
+    }
+    if (its > PetscMax(ramp->refactor_its, 2 * ramp->fresh_its) || (reason < 0 && reason != KSP_DIVERGED_INDEFINITE_MAT)) PetscCall(FNCholmodRequestRefactor(ramp->chol));
+  }
+  PetscFunctionReturn(0);
+}
+
+/* Armijo on the energy while its change is resolvable; below round-off the
+   step is taken when it reduces the gradient norm. */
+static PetscErrorCode LineSearch(SNESLineSearch ls, void *ctx)
+{
+  FNRamp    ramp = (FNRamp)ctx;
+  SNES      snes;
+  Vec       X, F, Y, W, G;
+  PetscReal E0, E1, fnorm, gnorm = 0, slope, lambda = 1, noise;
+  PetscBool accepted = PETSC_FALSE, have_gradient = PETSC_FALSE;
+
+  PetscFunctionBeginUser;
+  PetscCall(SNESLineSearchGetSNES(ls, &snes));
+  PetscCall(SNESLineSearchGetVecs(ls, &X, &F, &Y, &W, &G));
+  PetscCall(VecNorm(F, NORM_2, &fnorm));
+  PetscCall(VecDot(F, Y, &slope));
+  slope = -slope; /* dE/dλ along X − λY */
+  if (!(slope < 0)) {
+    /* Not a descent direction (CG stopped early): fall back to the preconditioned gradient. */
+    KSP ksp;
+    PC  pc;
+    PetscCall(SNESGetKSP(snes, &ksp));
+    PetscCall(KSPGetPC(ksp, &pc));
+    PetscCall(PCApply(pc, F, Y));
+    PetscCall(VecDot(F, Y, &slope));
+    slope = -slope;
+    if (!(slope < 0)) {
+      PetscCall(VecCopy(F, Y));
+      slope = -fnorm * fnorm;
+    }
+  }
+  {
+    /* No node moves more than -ramp_max_displacement in one step: along a
+       mechanism (near-zero curvature) the Newton step is huge and the
+       quadratic model meaningless. */
+    PetscReal          largest = 0;
+    PetscInt           n;
+    const PetscScalar *y;
+    PetscCall(VecGetLocalSize(Y, &n));
+    PetscCall(VecGetArrayRead(Y, &y));
+    for (PetscInt i = 0; i < n; i += 3) largest = PetscMax(largest, PetscSqrtReal(y[i] * y[i] + y[i + 1] * y[i + 1] + y[i + 2] * y[i + 2]));
+    PetscCall(VecRestoreArrayRead(Y, &y));
+    if (largest > ramp->max_displacement) lambda = ramp->max_displacement / largest;
+  }
+  PetscCall(FormObjective(snes, X, &E0, ramp));
+  /* Energy differences below ~1e-10 |E| are round-off (sums of many small
+     terms, each with its own cancellation); where the decrease the step
+     should bring, -λ slope/2, is below that, the energy cannot judge it. */
+  noise = 1e-10 * PetscMax(PetscAbsReal(E0), PETSC_SMALL);
+  for (PetscInt k = 0; k < 40 && !accepted; k++, lambda *= 0.5) {
+    PetscCall(VecWAXPY(W, -lambda, Y, X));
+    PetscCall(FormObjective(snes, W, &E1, ramp));
+    have_gradient = PETSC_FALSE;
+    if (PetscIsInfOrNanReal(E1)) continue;
+    if (-0.5 * lambda * slope > noise)
+      accepted = (PetscBool)(E1 - E0 <= 1e-4 * lambda * slope);
+    else {
+      PetscCall(FormGradient(snes, W, G, ramp));
+      PetscCall(VecNorm(G, NORM_2, &gnorm));
+      have_gradient = PETSC_TRUE;
+      accepted      = (PetscBool)(gnorm < fnorm && E1 - E0 <= noise);
+    }
+    if (accepted) break;
+  }
+  if (!accepted) {
+    PetscCall(SNESLineSearchSetReason(ls, SNES_LINESEARCH_FAILED_REDUCT));
+    PetscFunctionReturn(0);
+  }
+  if (!have_gradient) {
+    PetscCall(FormGradient(snes, W, G, ramp));
+    PetscCall(VecNorm(G, NORM_2, &gnorm));
+  }
+  PetscCall(VecCopy(W, X));
+  PetscCall(VecCopy(G, F));
+  {
+    PetscReal xnorm, ynorm;
+    PetscCall(VecNorm(X, NORM_2, &xnorm));
+    PetscCall(VecNorm(Y, NORM_2, &ynorm));
+    PetscCall(SNESLineSearchSetNorms(ls, xnorm, gnorm, lambda * ynorm));
+  }
+  PetscCall(SNESLineSearchSetLambda(ls, lambda));
+  PetscCall(PetscInfo(snes, "line search: step %g, |g| %g -> %g, energy change %g\n", (double)lambda, (double)fnorm, (double)gnorm, (double)(E1 - E0)));
+  PetscCall(SNESLineSearchSetReason(ls, SNES_LINESEARCH_SUCCEEDED));
+  PetscFunctionReturn(0);
+}
+
+/* Converged when |g| <= rtol g0 (g0: the gradient the increment started
+   from) or |g| <= atol; the energy and the step size are not criteria. */
+static PetscErrorCode Converged(SNES snes, PetscInt it, PetscReal xnorm, PetscReal snorm, PetscReal fnorm, SNESConvergedReason *reason, void *ctx)
+{
+  FNRamp   ramp = (FNRamp)ctx;
+  PetscInt max_it;
+
+  PetscFunctionBeginUser;
+  PetscCall(SNESGetTolerances(snes, NULL, NULL, NULL, &max_it, NULL));
+  *reason = SNES_CONVERGED_ITERATING;
+  if (PetscIsInfOrNanReal(fnorm))
+    *reason = SNES_DIVERGED_FNORM_NAN;
+  else if (fnorm <= ramp->rtol * ramp->g0 || fnorm <= ramp->atol)
+    *reason = SNES_CONVERGED_FNORM_ABS;
+  else if (it >= max_it)
+    *reason = SNES_DIVERGED_MAX_IT;
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode ReadOptions(FNRamp ramp)
+{
+  PetscBool path_given;
+
+  PetscFunctionBeginUser;
+  PetscOptionsBegin(PETSC_COMM_WORLD, NULL, "Strain ramp (strains as fractions)", NULL);
+  ramp->strain_max = 0.1;
+  PetscCall(PetscOptionsReal("-strain_max", "End of the ramp (negative: compression)", NULL, ramp->strain_max, &ramp->strain_max, NULL));
+  ramp->n_path = PETSC_STATIC_ARRAY_LENGTH(ramp->path);
+  PetscCall(PetscOptionsRealArray("-strain_path", "Strains to ramp through in turn from 0, e.g. 0.05,0 to load and unload (default: -strain_max)", NULL, ramp->path, &ramp->n_path, &path_given));
+  if (!path_given) {
+    ramp->path[0] = ramp->strain_max;
+    ramp->n_path  = 1;
+  }
+  ramp->strain_step = 0.005;
+  PetscCall(PetscOptionsReal("-strain_step", "Initial (and nominal) strain increment", NULL, ramp->strain_step, &ramp->strain_step, NULL));
+  ramp->strain_step_max = ramp->strain_step;
+  PetscCall(PetscOptionsReal("-strain_step_max", "Largest increment the step control may grow to", NULL, ramp->strain_step_max, &ramp->strain_step_max, NULL));
+  ramp->strain_step_min = 1e-4 * ramp->strain_step;
+  PetscCall(PetscOptionsReal("-strain_step_min", "Smallest increment before the ramp gives up", NULL, ramp->strain_step_min, &ramp->strain_step_min, NULL));
+  ramp->rtol = 1e-8;
+  PetscCall(PetscOptionsReal("-ramp_rtol", "Converged when |g| <= ramp_rtol * |g0|, g0 the gradient an increment starts from", NULL, ramp->rtol, &ramp->rtol, NULL));
+  ramp->atol = 1e-11;
+  PetscCall(PetscOptionsReal("-ramp_atol", "Converged when |g| <= ramp_atol (uN), whatever g0", NULL, ramp->atol, &ramp->atol, NULL));
+  ramp->easy_its = 4;
+  PetscCall(PetscOptionsInt("-ramp_easy_its", "An increment solved in at most this many Newton iterations lets the next one grow", NULL, ramp->easy_its, &ramp->easy_its, NULL));
+  ramp->max_displacement = 0.05;
+  PetscCall(PetscOptionsReal("-ramp_max_displacement", "Largest distance a node moves in one Newton step (um)", NULL, ramp->max_displacement, &ramp->max_displacement, NULL));
+  ramp->refactor_its = 20;
+  PetscCall(PetscOptionsInt("-ramp_refactor_its", "Refactor the CHOLMOD preconditioner when CG needed more iterations than this", NULL, ramp->refactor_its, &ramp->refactor_its, NULL));
+  PetscOptionsEnd();
+  PetscCheck(ramp->strain_max != 0 && !PetscIsInfOrNanReal(ramp->strain_max), PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-strain_max %g: expected a non-zero strain", (double)ramp->strain_max);
+  PetscCheck(ramp->n_path > 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-strain_path: expected at least one strain");
+  for (PetscInt i = 0; i < ramp->n_path; i++)
+    PetscCheck(!PetscIsInfOrNanReal(ramp->path[i]) && PetscAbsReal(ramp->path[i]) < 1, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-strain_path: strain %g is not a strain between -1 and 1", (double)ramp->path[i]);
+  PetscCheck(ramp->strain_step > 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-strain_step %g: expected a positive increment", (double)ramp->strain_step);
+  PetscCheck(ramp->strain_step_max >= ramp->strain_step, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-strain_step_max %g: expected at least -strain_step %g", (double)ramp->strain_step_max, (double)ramp->strain_step);
+  PetscCheck(ramp->strain_step_min > 0 && ramp->strain_step_min <= ramp->strain_step, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-strain_step_min %g: expected a positive increment no larger than -strain_step %g", (double)ramp->strain_step_min,
+             (double)ramp->strain_step);
+  PetscCheck(ramp->rtol > 0 && ramp->rtol < 1, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-ramp_rtol %g: expected a number in (0, 1)", (double)ramp->rtol);
+  PetscCheck(ramp->max_displacement > 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-ramp_max_displacement %g: expected a positive distance", (double)ramp->max_displacement);
+  PetscCheck(ramp->atol >= 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-ramp_atol %g: expected a number >= 0", (double)ramp->atol);
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode CreateSolver(FNRamp ramp)
+{
+  SNESLineSearch ls;
+  KSP            ksp;
+  PC             pc;
+  Mat            H, H_convex;
+  Vec            r;
+  PCType         type;
+
+  PetscFunctionBeginUser;
+  PetscCall(FNEnergyHessian(ramp->energy, ramp->x, &H));
+  PetscCall(FNEnergyConvexHessian(ramp->energy, ramp->x, &H_convex));
+  PetscCall(MatCreateVecs(H, &ramp->u, &r));
+  PetscCall(VecDuplicate(ramp->u, &ramp->u_saved));
+  PetscCall(VecDuplicate(ramp->u, &ramp->u_previous));
+  PetscCall(SNESCreate(PETSC_COMM_SELF, &ramp->snes));
+  PetscCall(SNESSetType(ramp->snes, SNESNEWTONLS));
+  PetscCall(SNESSetObjective(ramp->snes, FormObjective, ramp));
+  PetscCall(SNESSetFunction(ramp->snes, r, FormGradient, ramp));
+  PetscCall(SNESSetJacobian(ramp->snes, H, H_convex, FormHessian, ramp));
+  PetscCall(VecDestroy(&r));
+  PetscCall(SNESSetConvergenceTest(ramp->snes, Converged, ramp, NULL));
+  PetscCall(SNESSetTolerances(ramp->snes, 0, 0, 0, 50, 100000));
+  PetscCall(SNESSetMaxLinearSolveFailures(ramp->snes, PETSC_MAX_INT));
+  PetscCall(SNESGetLineSearch(ramp->snes, &ls));
+  PetscCall(SNESLineSearchSetType(ls, SNESLINESEARCHSHELL));
+  PetscCall(SNESLineSearchShellSetUserFunc(ls, LineSearch, ramp));
+  PetscCall(SNESGetKSP(ramp->snes, &ksp));
+  PetscCall(KSPSetType(ksp, KSPCG));
+  /* With a (lagged) Cholesky factor CG reaches a tight tolerance in a few
+     iterations; loose inner solves (Eisenstat-Walker, -snes_ksp_ew) only cost
+     Newton iterations here. */
+  PetscCall(KSPSetTolerances(ksp, 1e-6, PETSC_DEFAULT, PETSC_DEFAULT, 500));
+  PetscCall(KSPSetPostSolve(ksp, PostSolve, ramp));
+  PetscCall(KSPGetPC(ksp, &pc));
+  PetscCall(FNCholmodCreate(pc, &ramp->chol));
+  PetscCall(SNESSetFromOptions(ramp->snes));
+  /* -pc_type replaced the CHOLMOD shell (and freed it). */
+  PetscCall(PCGetType(pc, &type));
+  if (strcmp(type, PCSHELL)) ramp->chol = NULL;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNRampCreate(FNEnergy energy, FNRamp *ramp_out)
+{
+  FNRamp     ramp;
+  FNNetwork  net = energy->net;
+  PetscBool *prescribed;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscNew(&ramp));
+  ramp->energy = energy;
+  ramp->net    = net;
+  PetscCall(ReadOptions(ramp));
+  PetscCall(FNNetworkGaugeLength(net, &ramp->L0));
+  ramp->section = net->box[0] * net->box[2];
+  PetscCall(PetscMalloc3(3 * net->n_nodes, &ramp->x, 3 * net->n_nodes, &ramp->x_reference, 3 * net->n_nodes, &ramp->gradient));
+  PetscCall(PetscArraycpy(ramp->x, net->x, 3 * net->n_nodes));
+  PetscCall(PetscArraycpy(ramp->x_reference, net->x, 3 * net->n_nodes));
+  ramp->y_fixed_top = PETSC_MIN_REAL;
+  PetscCall(PetscMalloc1(net->n_nodes, &prescribed));
+  for (PetscInt n = 0; n < net->n_nodes; n++) {
+    prescribed[n] = (PetscBool)(net->grip[n] != FN_GRIP_FREE);
+    if (net->grip[n] == FN_GRIP_FIXED) ramp->y_fixed_top = PetscMax(ramp->y_fixed_top, net->x[3 * n + 1]);
+  }
+  PetscCall(FNEnergySetPrescribed(energy, prescribed));
+  PetscCall(PetscFree(prescribed));
+  PetscCall(CreateSolver(ramp));
+  *ramp_out = ramp;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNRampSetStops(FNRamp ramp, PetscInt n, const PetscReal strains[])
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscFree(ramp->stops));
+  PetscCall(PetscMalloc1(PetscMax(n, 1), &ramp->stops));
+  PetscCall(PetscArraycpy(ramp->stops, strains, n));
+  PetscCall(PetscSortReal(n, ramp->stops));
+  ramp->n_stops = n;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNRampDestroy(FNRamp *ramp)
+{
+  PetscFunctionBeginUser;
+  if (!*ramp) PetscFunctionReturn(0);
+  PetscCall(SNESDestroy(&(*ramp)->snes));
+  PetscCall(VecDestroy(&(*ramp)->u));
+  PetscCall(VecDestroy(&(*ramp)->u_saved));
+  PetscCall(VecDestroy(&(*ramp)->u_previous));
+  PetscCall(PetscFree3((*ramp)->x, (*ramp)->x_reference, (*ramp)->gradient));
+  PetscCall(PetscFree((*ramp)->stops));
+  PetscCall(PetscFree(*ramp));
+  PetscFunctionReturn(0);
+}
+
+/* The equilibrium at the current strain as a curve row. */
+static PetscErrorCode MakeRow(FNRamp ramp, PetscInt newton_its, PetscInt linear_its, PetscReal gradient_norm, PetscLogDouble t_start, FNRampRow *row)
+{
+  FNEnergy  energy = ramp->energy;
+  PetscReal force = 0, fibril = 0, elastic = 0;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMemzero(row, sizeof(*row)));
+  PetscCall(FNEnergyEvaluate(energy, ramp->x, row->term_energy, &row->energy, ramp->gradient));
+  /* The force the moving grip exerts on the network along y. */
+  for (PetscInt n = 0; n < ramp->net->n_nodes; n++)
+    if (ramp->net->grip[n] == FN_GRIP_MOVING) force += ramp->gradient[3 * n + 1];
+  for (PetscInt t = 0; t < energy->n_terms; t++) {
+    const char *name = energy->term[t]->name;
+    if (!strcmp(name, "repulsion")) continue;
+    elastic += row->term_energy[t];
+    if (!strcmp(name, "stretch") || !strcmp(name, "bend")) fibril += row->term_energy[t];
+  }
+  row->strain            = ramp->strain;
+  row->stress            = force / ramp->section;
+  row->fibril_fraction   = elastic > 0 ? fibril / elastic : 0;
+  row->newton_its        = newton_its;
+  row->linear_its        = linear_its;
+  row->gradient_norm     = gradient_norm;
+  row->relative_gradient = ramp->g0 > 0 ? gradient_norm / ramp->g0 : 0;
+  row->seconds           = MPI_Wtime() - t_start;
+  if (ramp->chol) PetscCall(FNCholmodGetStats(ramp->chol, &row->factorizations, NULL, NULL));
+  PetscFunctionReturn(0);
+}
+
+/* First guess at a new strain: the last increment's displacement, scaled
+   (secant), or an affine stretch between the grips at the first increment. */
+static PetscErrorCode Predict(FNRamp ramp, PetscBool have_previous, PetscReal step, PetscReal previous_step)
+{
+  PetscFunctionBeginUser;
+  if (have_previous) {
+    PetscCall(VecAXPBYPCZ(ramp->u, step / previous_step, -step / previous_step, 1, ramp->u_saved, ramp->u_previous));
+  } else {
+    PetscScalar *a;
+    PetscCall(VecGetArray(ramp->u, &a));
+    for (PetscInt n = 0; n < ramp->net->n_nodes; n++) {
+      const PetscInt d = ramp->energy->dof[n];
+      PetscReal      s;
+      if (d < 0) continue;
+      s = (ramp->x_reference[3 * n + 1] - ramp->y_fixed_top) / ramp->L0;
+      a[3 * d + 1] += step * ramp->L0 * PetscMin(PetscMax(s, 0), 1);
+    }
+    PetscCall(VecRestoreArray(ramp->u, &a));
+  }
+  PetscFunctionReturn(0);
+}
+
+/* The next strain to solve for: one step from strain toward goal, not past
+   it nor past a stop on the way. */
+static PetscReal NextTarget(FNRamp ramp, PetscReal strain, PetscReal goal, PetscReal step)
+{
+  const PetscReal direction = goal > strain ? 1 : -1;
+  PetscReal       target    = PetscAbsReal(goal - strain) <= step ? goal : strain + direction * step;
+
+  for (PetscInt i = 0; i < ramp->n_stops; i++) {
+    const PetscReal s = ramp->stops[i];
+    if (direction * (s - strain) > 1e-12 && direction * (target - s) > 1e-12) target = s;
+  }
+  return target;
+}
+
+PetscErrorCode FNRampRun(FNRamp ramp, FNRampMonitor monitor, void *ctx, PetscBool *completed, const char **message)
+{
+  static char          why[256];
+  const PetscLogDouble t_start = MPI_Wtime();
+  PetscReal            strain = 0, step = ramp->strain_step, previous_step = 0, path_length = 0, travelled = 0;
+  PetscBool            have_previous = PETSC_FALSE;
+  FNRampRow            row;
+
+  PetscFunctionBeginUser;
+  *completed = PETSC_TRUE;
+  *message   = "reached the end of the strain path";
+  for (PetscInt w = 0; w < ramp->n_path; w++) path_length += PetscAbsReal(ramp->path[w] - (w ? ramp->path[w - 1] : 0));
+  PetscCall(SetPrescribed(ramp, 0));
+  PetscCall(Gather(ramp, ramp->x, ramp->u));
+  ramp->g0 = 0;
+  PetscCall(MakeRow(ramp, 0, 0, 0, t_start, &row));
+  PetscCall(monitor(ramp, &row, ramp->x, ctx));
+  for (PetscInt w = 0; w < ramp->n_path && *completed; w++) {
+    const PetscReal goal = ramp->path[w];
+    while (PetscAbsReal(goal - strain) > 1e-12 * PetscMax(1, PetscAbsReal(goal))) {
+      const PetscReal     target = NextTarget(ramp, strain, goal, step);
+      PetscReal           gnorm;
+      SNESConvergedReason reason;
+      PetscInt            its, linear_its;
+      Vec                 g;
+
+      PetscCall(VecCopy(ramp->u, ramp->u_saved));
+      PetscCall(SetPrescribed(ramp, target));
+      PetscCall(SNESGetFunction(ramp->snes, &g, NULL, NULL));
+      PetscCall(FormGradient(ramp->snes, ramp->u, g, ramp));
+      PetscCall(VecNorm(g, NORM_2, &ramp->g0));
+      /* The secant predictor extrapolates along the path only while it keeps its direction. */
+      PetscCall(Predict(ramp, (PetscBool)(have_previous && previous_step * (target - strain) > 0), target - strain, previous_step));
+      PetscCall(SNESSolve(ramp->snes, NULL, ramp->u));
+      PetscCall(SNESGetConvergedReason(ramp->snes, &reason));
+      PetscCall(SNESGetIterationNumber(ramp->snes, &its));
+      PetscCall(SNESGetLinearSolveIterations(ramp->snes, &linear_its));
+      PetscCall(SNESGetFunctionNorm(ramp->snes, &gnorm));
+      if (reason > 0) {
+        PetscCall(Scatter(ramp, ramp->u));
+        PetscCall(VecCopy(ramp->u_saved, ramp->u_previous));
+        travelled += PetscAbsReal(target - strain);
+        previous_step = target - strain;
+        have_previous = PETSC_TRUE;
+        strain        = target;
+        PetscCall(MakeRow(ramp, its, linear_its, gnorm, t_start, &row));
+        row.progress = travelled / path_length;
+        PetscCall(monitor(ramp, &row, ramp->x, ctx));
+        if (its <= ramp->easy_its) step = PetscMin(1.5 * step, ramp->strain_step_max);
+      } else {
+        /* Back to the last equilibrium, with a fresh factor and half the step. */
+        PetscCall(VecCopy(ramp->u_saved, ramp->u));
+        PetscCall(SetPrescribed(ramp, strain));
+        PetscCall(Scatter(ramp, ramp->u));
+        if (ramp->chol) PetscCall(FNCholmodRequestRefactor(ramp->chol));
+        PetscCall(PetscInfo(ramp->snes, "Increment to strain %g failed (%s after %" PetscInt_FMT " iterations, |g|/g0 %g): halving the step\n", (double)target, SNESConvergedReasons[reason], its, (double)(gnorm / ramp->g0)));
+        step = 0.5 * PetscAbsReal(target - strain);
+        if (step < ramp->strain_step_min) {
+          PetscCall(
+              PetscSNPrintf(why, sizeof(why), "no equilibrium found beyond strain %g: the solver failed (%s, |g|/g0 = %.3g) with increments down to %g", (double)strain, SNESConvergedReasons[reason], (double)(gnorm / ramp->g0), (double)(2 * step)));
+          *completed = PETSC_FALSE;
+          *message   = why;
+          break;
+        }
+      }
+    }
+  }
+  PetscFunctionReturn(0);
+}

@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# fibrilnet ramp end to end: curve.csv (header, one row per equilibrium, no
+# NaN), one progress line per increment, observables and VTK snapshots at the
+# strains asked for, bad options rejected with one line. Output: "ok NAME" /
+# "not ok NAME: why" per check.
+set -u
+cd "$(dirname "$0")/../.." || exit 2
+bin=${FIBRILNET:-bin/fibrilnet}
+tmp=$(mktemp -d) || exit 2
+trap 'rm -rf "$tmp"' EXIT
+
+"$bin" generate -fibrils 70 -nodes_per_fibril 11 -box 1.6,3,1.6 -grip_width 0.3 -net_out "$tmp/net.txt" > /dev/null 2>&1 || { echo "not ok ramp_generate: generate failed"; exit 0; }
+if "$bin" ramp -net "$tmp/net.txt" -out "$tmp/out" -strain_max 0.02 -strain_step 0.005 -observe_strains 0.01 -snapshot_strains 0.02 > "$tmp/log" 2> "$tmp/err"; then echo "ok ramp_runs"; else echo "not ok ramp_runs: $(head -c 300 "$tmp/err")"; fi
+curve="$tmp/out/curve.csv"
+if head -1 "$curve" 2>/dev/null | grep -q '^strain,stress,'; then echo "ok ramp_curve_header"; else echo "not ok ramp_curve_header: $(head -1 "$curve" 2>&1)"; fi
+rows=$(($(wc -l < "$curve") - 1))
+progress=$(grep -c '^strain ' "$tmp/log")
+if [ "$rows" -eq 5 ] && [ "$progress" -eq 5 ]; then echo "ok ramp_row_and_progress_line_per_equilibrium"; else echo "not ok ramp_row_and_progress_line_per_equilibrium: $rows rows, $progress progress lines"; fi
+if grep -qi 'nan\|inf' "$curve"; then echo "not ok ramp_curve_finite: NaN or Inf in curve.csv"; else echo "ok ramp_curve_finite"; fi
+# Stress rises with strain and the last row is at -strain_max.
+if awk -F, 'NR > 2 && $2 <= prev {bad = 1} NR > 1 {prev = $2; last = $1} END {exit (bad || last != 0.02)}' "$curve"; then echo "ok ramp_stress_rises_to_strain_max"; else echo "not ok ramp_stress_rises_to_strain_max: $(cut -d, -f1,2 "$curve" | tr '\n' ' ')"; fi
+for f in angles_0.0100.csv fibril_energy_0.0100.csv link_energy_0.0100.csv snapshot_0.0200.vtk; do
+  if [ -s "$tmp/out/$f" ]; then echo "ok ramp_writes_$f"; else echo "not ok ramp_writes_$f: missing; $(ls "$tmp/out" | tr '\n' ' ')"; fi
+done
+nodes=$(awk '/^nodes/ {print $2}' "$tmp/net.txt")
+if grep -q "^POINTS $nodes " "$tmp/out/snapshot_0.0200.vtk"; then echo "ok ramp_snapshot_has_every_node"; else echo "not ok ramp_snapshot_has_every_node: $(grep POINTS "$tmp/out/snapshot_0.0200.vtk")"; fi
+for case in "-strain_step -1|-strain_step" "-strain_path 0.1,2|-strain_path" "-ramp_rtol 0|-ramp_rtol"; do
+  opt=${case%%|*} want=${case#*|}
+  # shellcheck disable=SC2086
+  if "$bin" ramp -net "$tmp/net.txt" -out "$tmp/bad" $opt > /dev/null 2> "$tmp/err"; then echo "not ok ramp_bad_option $opt: accepted"
+  elif [ "$(wc -l < "$tmp/err")" -eq 1 ] && grep -q -- "$want" "$tmp/err"; then echo "ok ramp_bad_option $opt"
+  else echo "not ok ramp_bad_option $opt: $(head -c 300 "$tmp/err" | tr '\n' '|')"; fi
+done

@@ -1,0 +1,290 @@
+/* The strain ramp against analytic answers (a chain, two parallel fibrils,
+   the condensed stiffness of the grips at small strain, Euler buckling), and
+   its robustness: loading then unloading returns to the start, a floating
+   fibril (singular Hessian), stiff links (k_l = 1330 N/m). */
+#include "fibrilnet.h"
+#include "check.h"
+#include <petscblaslapack.h>
+
+#define MAX_ROWS 256
+
+typedef struct {
+  PetscInt   n;
+  FNRampRow  row[MAX_ROWS];
+  PetscReal *x_last; /* positions at the last row */
+  PetscInt   n_nodes;
+  PetscBool  nan_seen;
+} Record;
+
+static PetscErrorCode Keep(FNRamp ramp, const FNRampRow *row, const PetscReal *x, void *ctx)
+{
+  Record *rec = (Record *)ctx;
+
+  PetscFunctionBeginUser;
+  if (rec->n < MAX_ROWS) rec->row[rec->n++] = *row;
+  if (PetscIsInfOrNanReal(row->stress) || PetscIsInfOrNanReal(row->energy)) rec->nan_seen = PETSC_TRUE;
+  if (rec->x_last) PetscCall(PetscArraycpy(rec->x_last, x, 3 * rec->n_nodes));
+  PetscFunctionReturn(0);
+}
+
+/* Runs the ramp with the options currently set; rec gets every row. */
+static PetscErrorCode RunRamp(FNNetwork net, Record *rec, PetscBool *completed)
+{
+  FNEnergy    energy;
+  FNRamp      ramp;
+  const char *message;
+
+  PetscFunctionBeginUser;
+  PetscCall(FNEnergyCreate(net, &energy));
+  PetscCall(FNRampCreate(energy, &ramp));
+  rec->n = 0;
+  PetscCall(FNRampRun(ramp, Keep, rec, completed, &message));
+  if (!*completed) printf("# ramp stopped: %s\n", message);
+  PetscCall(FNRampDestroy(&ramp));
+  PetscCall(FNEnergyDestroy(&energy));
+  PetscFunctionReturn(0);
+}
+
+/* Adds a straight fibril of S segments along y from (x0, 1, z0), gripped at
+   its two ends when gripped is set; returns the new node count. */
+static void AddChain(FNNetwork net, PetscInt fibril, PetscInt first, PetscInt S, PetscReal x0, PetscReal z0, PetscBool gripped, PetscReal imperfection, PetscInt *segment)
+{
+  for (PetscInt i = 0; i <= S; i++) {
+    const PetscInt n  = first + i;
+    net->x[3 * n]     = x0 + imperfection * PetscSinReal(PETSC_PI * i / S);
+    net->x[3 * n + 1] = 1 + 0.15 * i;
+    net->x[3 * n + 2] = z0;
+    net->fibril[n]    = fibril;
+    net->grip[n]      = !gripped ? FN_GRIP_FREE : i == 0 ? FN_GRIP_FIXED : i == S ? FN_GRIP_MOVING : FN_GRIP_FREE;
+    if (i < S) {
+      net->segment[2 * *segment]     = n;
+      net->segment[2 * *segment + 1] = n + 1;
+      net->segment_rest[*segment]    = 0.15;
+      (*segment)++;
+    }
+  }
+}
+
+/* n_chains parallel chains 0.5 um apart (the last one floating when asked). */
+static PetscErrorCode BuildChains(PetscInt n_chains, PetscInt S, PetscBool last_floats, PetscReal imperfection, FNNetwork *net_out)
+{
+  FNNetwork net;
+  PetscInt  segment = 0;
+
+  PetscFunctionBeginUser;
+  PetscCall(FNNetworkCreate(&net));
+  net->box[0]    = 2;
+  net->box[1]    = 2 + 0.15 * S;
+  net->box[2]    = 2;
+  net->n_fibrils = n_chains;
+  PetscCall(FNNetworkAllocateNodes(net, n_chains * (S + 1)));
+  PetscCall(FNNetworkAllocateSegments(net, n_chains * S));
+  PetscCall(FNNetworkAllocateLinks(net, 0));
+  for (PetscInt c = 0; c < n_chains; c++) AddChain(net, c, c * (S + 1), S, 0.5 + 0.5 * c, 1, (PetscBool) !(last_floats && c == n_chains - 1), imperfection, &segment);
+  PetscCall(FNNetworkFinalize(net));
+  *net_out = net;
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode SetOptions(const char *const pairs[])
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscOptionsClear(NULL));
+  for (PetscInt i = 0; pairs[i]; i += 2) PetscCall(PetscOptionsSetValue(NULL, pairs[i], pairs[i + 1]));
+  PetscFunctionReturn(0);
+}
+
+/* A chain in series: every segment takes the strain, F = k_f ε a; n parallel chains carry n F. */
+static PetscErrorCode CheckChains(const char *label, PetscInt n_chains, PetscBool last_floats)
+{
+  const char *const options[] = {"-strain_max", "0.02", "-strain_step", "0.005", NULL};
+  const PetscInt    S = 20, loaded = last_floats ? n_chains - 1 : n_chains;
+  const PetscReal   k_f = PETSC_PI * 1e4 * 0.075 * 0.075 / (4 * 0.15), a = 0.15;
+  FNNetwork         net;
+  Record            rec = {0};
+  PetscBool         completed;
+  PetscReal         worst_stress = 0, worst_energy = 0;
+  char              name[128];
+
+  PetscFunctionBeginUser;
+  PetscCall(SetOptions(options));
+  PetscCall(BuildChains(n_chains, S, last_floats, 0, &net));
+  PetscCall(RunRamp(net, &rec, &completed));
+  for (PetscInt r = 1; r < rec.n; r++) {
+    const PetscReal e = rec.row[r].strain, force = loaded * k_f * e * a, energy = loaded * S * 0.5 * k_f * PetscSqr(e * a);
+    worst_stress = PetscMax(worst_stress, PetscAbsReal(rec.row[r].stress * net->box[0] * net->box[2] / force - 1));
+    worst_energy = PetscMax(worst_energy, PetscAbsReal(rec.row[r].energy / energy - 1));
+  }
+  PetscCall(PetscSNPrintf(name, sizeof(name), "%s_completes", label));
+  CheckReport((PetscBool)(completed && rec.n == 5 && !rec.nan_seen), name, "completed %d, %" PetscInt_FMT " rows", (int)completed, rec.n);
+  PetscCall(PetscSNPrintf(name, sizeof(name), "%s_stress_analytic", label));
+  CheckReport((PetscBool)(rec.n > 1 && worst_stress < 1e-6), name, "largest relative stress error %g", (double)worst_stress);
+  PetscCall(PetscSNPrintf(name, sizeof(name), "%s_energy_analytic", label));
+  CheckReport((PetscBool)(rec.n > 1 && worst_energy < 1e-6), name, "largest relative energy error %g", (double)worst_energy);
+  PetscCall(FNNetworkDestroy(&net));
+  PetscFunctionReturn(0);
+}
+
+/* A generated network at about the paper's volume fraction (0.06) but of short
+   fibrils (11 nodes) in a small box, dense enough that all of it joins the grips. */
+static PetscErrorCode GenerateSmall(const char *extra_option, const char *extra_value, FNNetwork *net)
+{
+  PetscReal fraction = 0;
+
+  PetscFunctionBeginUser;
+  for (PetscInt seed = 1; seed < 20 && fraction < 1; seed++) {
+    char s[16];
+    PetscCall(PetscSNPrintf(s, sizeof(s), "%" PetscInt_FMT, seed));
+    PetscCall(PetscOptionsClear(NULL));
+    PetscCall(PetscOptionsSetValue(NULL, "-fibrils", "70"));
+    PetscCall(PetscOptionsSetValue(NULL, "-nodes_per_fibril", "11"));
+    PetscCall(PetscOptionsSetValue(NULL, "-box", "1.6,3,1.6"));
+    PetscCall(PetscOptionsSetValue(NULL, "-grip_width", "0.3"));
+    PetscCall(PetscOptionsSetValue(NULL, "-seed", s));
+    if (extra_option) PetscCall(PetscOptionsSetValue(NULL, extra_option, extra_value));
+    if (*net) PetscCall(FNNetworkDestroy(net));
+    PetscCall(FNNetworkGenerate(PETSC_COMM_WORLD, net));
+    PetscCall(FNNetworkSpanningFraction(*net, &fraction));
+  }
+  PetscCheck(fraction == 1, PETSC_COMM_SELF, PETSC_ERR_PLIB, "No seed gave a fully connected test network");
+  PetscFunctionReturn(0);
+}
+
+/* At small strain σ/ε equals the condensed stiffness of the moving grip,
+   K_MM − K_MF K_FF⁻¹ K_FM, from the Hessian at rest (dense, by LAPACK). */
+static PetscErrorCode CheckSmallStrainModulus(void)
+{
+  const char *const options[] = {"-strain_max", "1e-5", "-strain_step", "1e-5", NULL};
+  FNNetwork         net       = NULL;
+  FNEnergy          energy;
+  Mat               H;
+  Record            rec = {0};
+  PetscBool         completed;
+  PetscInt          n, *kind, n_free = 0;
+  PetscReal        *A, *b, L0, predicted = 0, measured;
+  PetscBLASInt      nf, one = 1, *pivots, info;
+
+  PetscFunctionBeginUser;
+  PetscCall(GenerateSmall(NULL, NULL, &net));
+  PetscCall(FNNetworkGaugeLength(net, &L0));
+  /* Full Hessian at rest (nothing prescribed). */
+  PetscCall(FNEnergyCreate(net, &energy));
+  PetscCall(FNEnergyHessian(energy, net->x, &H));
+  PetscCall(MatGetSize(H, &n, NULL));
+  PetscCall(PetscMalloc4(n * n, &A, n, &b, n, &kind, n, &pivots));
+  /* Free unknowns F get indices 0..n_free-1; b = −K_FM Δ for a unit grip displacement along y. */
+  for (PetscInt i = 0; i < n; i++) kind[i] = net->grip[i / 3] == FN_GRIP_FREE ? n_free++ : -1;
+  PetscCall(PetscArrayzero(A, n * n));
+  PetscCall(PetscArrayzero(b, n));
+  for (PetscInt r = 0; r < n; r++) {
+    const PetscInt    *cols;
+    const PetscScalar *vals;
+    PetscInt           nc;
+    PetscCall(MatGetRow(H, r, &nc, &cols, &vals));
+    for (PetscInt k = 0; k < nc; k++) {
+      const PetscInt  c          = cols[k];
+      const PetscBool c_moving_y = (PetscBool)(net->grip[c / 3] == FN_GRIP_MOVING && c % 3 == 1);
+      if (kind[r] >= 0 && kind[c] >= 0) A[kind[c] * n_free + kind[r]] = vals[k];
+      if (kind[r] >= 0 && c_moving_y) b[kind[r]] -= vals[k];
+      if (net->grip[r / 3] == FN_GRIP_MOVING && r % 3 == 1 && c_moving_y) predicted += vals[k]; /* K_MM */
+    }
+    PetscCall(MatRestoreRow(H, r, &nc, &cols, &vals));
+  }
+  nf = (PetscBLASInt)n_free;
+  PetscCallBLAS("LAPACKgesv", LAPACKgesv_(&nf, &one, A, &nf, pivots, b, &nf, &info));
+  PetscCheck(!info, PETSC_COMM_SELF, PETSC_ERR_LIB, "gesv failed: %d", (int)info);
+  /* + K_MF δu_F, with δu_F = b now. */
+  for (PetscInt r = 0; r < n; r++) {
+    const PetscInt    *cols;
+    const PetscScalar *vals;
+    PetscInt           nc;
+    if (!(net->grip[r / 3] == FN_GRIP_MOVING && r % 3 == 1)) continue;
+    PetscCall(MatGetRow(H, r, &nc, &cols, &vals));
+    for (PetscInt k = 0; k < nc; k++)
+      if (kind[cols[k]] >= 0) predicted += vals[k] * b[kind[cols[k]]];
+    PetscCall(MatRestoreRow(H, r, &nc, &cols, &vals));
+  }
+  predicted *= L0 / (net->box[0] * net->box[2]); /* dσ/dε, MPa */
+  PetscCall(FNEnergyDestroy(&energy));
+  PetscCall(PetscFree4(A, b, kind, pivots));
+
+  PetscCall(SetOptions(options));
+  PetscCall(RunRamp(net, &rec, &completed));
+  measured = rec.n > 1 ? rec.row[1].stress / rec.row[1].strain : 0;
+  CheckReport((PetscBool)(completed && predicted > 0 && PetscAbsReal(measured / predicted - 1) < 1e-3), "small_strain_modulus_equals_condensed_stiffness", "sigma/eps %g MPa from the ramp, %g from the condensed Hessian", (double)measured,
+              (double)predicted);
+  PetscCall(FNNetworkDestroy(&net));
+  PetscFunctionReturn(0);
+}
+
+/* Loading to 2 % and back returns every node to where it started. */
+static PetscErrorCode CheckLoadUnload(const char *label, const char *option, const char *value)
+{
+  const char *const options[] = {"-strain_path", "0.02,0", "-strain_step", "0.005", NULL};
+  FNNetwork         net       = NULL;
+  Record            rec       = {0};
+  PetscBool         completed;
+  PetscReal         peak = 0, drift = 0;
+  char              name[128];
+
+  PetscFunctionBeginUser;
+  PetscCall(GenerateSmall(option, value, &net));
+  PetscCall(SetOptions(options));
+  if (option) PetscCall(PetscOptionsSetValue(NULL, option, value));
+  rec.n_nodes = net->n_nodes;
+  PetscCall(PetscMalloc1(3 * net->n_nodes, &rec.x_last));
+  PetscCall(RunRamp(net, &rec, &completed));
+  for (PetscInt r = 0; r < rec.n; r++) peak = PetscMax(peak, PetscAbsReal(rec.row[r].stress));
+  for (PetscInt i = 0; i < 3 * net->n_nodes; i++) drift = PetscMax(drift, PetscAbsReal(rec.x_last[i] - net->x[i]));
+  PetscCall(PetscSNPrintf(name, sizeof(name), "%s_completes_without_nan", label));
+  CheckReport((PetscBool)(completed && !rec.nan_seen && rec.n == 9), name, "completed %d, %" PetscInt_FMT " rows, NaN %d", (int)completed, rec.n, (int)rec.nan_seen);
+  PetscCall(PetscSNPrintf(name, sizeof(name), "%s_unloading_returns_to_start", label));
+  CheckReport((PetscBool)(rec.n == 9 && peak > 0 && drift < 1e-6 && PetscAbsReal(rec.row[rec.n - 1].stress) < 1e-6 * peak), name, "largest node drift %g um, final stress %g MPa (peak %g)", (double)drift, (double)rec.row[rec.n - 1].stress,
+              (double)peak);
+  PetscCall(PetscSNPrintf(name, sizeof(name), "%s_loading_matches_unloading", label));
+  CheckReport((PetscBool)(rec.n == 9 && PetscAbsReal(rec.row[2].stress - rec.row[6].stress) < 1e-6 * peak), name, "stress at 1 %% strain %g loading, %g unloading", (double)rec.row[2].stress, (double)rec.row[6].stress);
+  PetscCall(PetscFree(rec.x_last));
+  PetscCall(FNNetworkDestroy(&net));
+  PetscFunctionReturn(0);
+}
+
+/* A pinned chain with a small imperfection, compressed past its Euler load
+   π²EI/L² (EI = K a for the discrete bending energy), buckles: the
+   compressive force levels off at the Euler load and the bending energy rises. */
+static PetscErrorCode CheckBuckling(void)
+{
+  const char *const options[] = {"-strain_max", "-0.01", "-strain_step", "0.0025", NULL};
+  const PetscInt    S         = 20;
+  const PetscReal   K = 3 * PETSC_PI * 1e4 * PetscPowReal(0.075, 4) / (64 * 0.15), L = S * 0.15, euler = PETSC_PI * PETSC_PI * K * 0.15 / (L * L);
+  FNNetwork         net;
+  Record            rec = {0};
+  PetscBool         completed;
+  PetscReal         force, bend;
+
+  PetscFunctionBeginUser;
+  PetscCall(SetOptions(options));
+  PetscCall(BuildChains(1, S, PETSC_FALSE, 1e-3, &net));
+  PetscCall(RunRamp(net, &rec, &completed));
+  force = rec.n ? -rec.row[rec.n - 1].stress * net->box[0] * net->box[2] : 0;
+  bend  = rec.n ? rec.row[rec.n - 1].term_energy[1] : 0;
+  CheckReport((PetscBool)(completed && !rec.nan_seen), "buckling_chain_converges", "completed %d", (int)completed);
+  CheckReport((PetscBool)(PetscAbsReal(force / euler - 1) < 0.05 && bend > 0), "buckling_chain_force_at_euler_load", "compressive force %g uN, Euler load %g uN, bending energy %g pJ", (double)force, (double)euler, (double)bend);
+  PetscCall(FNNetworkDestroy(&net));
+  PetscFunctionReturn(0);
+}
+
+int main(int argc, char **argv)
+{
+  PetscCall(PetscInitialize(&argc, &argv, NULL, NULL));
+  PetscCall(CheckChains("single_chain", 1, PETSC_FALSE));
+  PetscCall(CheckChains("two_parallel_fibrils", 2, PETSC_FALSE));
+  PetscCall(CheckChains("chain_beside_floating_fibril", 2, PETSC_TRUE));
+  PetscCall(CheckSmallStrainModulus());
+  PetscCall(CheckLoadUnload("network", NULL, NULL));
+  PetscCall(CheckLoadUnload("stiff_links_1330", "-link_k", "1330"));
+  PetscCall(CheckLoadUnload("bilinear_links", "-link_law", "bilinear"));
+  PetscCall(CheckBuckling());
+  PetscCall(PetscOptionsClear(NULL));
+  PetscCall(PetscFinalize());
+  return 0;
+}
