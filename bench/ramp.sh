@@ -15,5 +15,5 @@ bin/fibrilnet generate -options_file petsc-options/paper-1500.opts "$@" -net_out
 bin/fibrilnet ramp -net "$tmp/net.txt" -out "$tmp/out" -strain_max 0.1 -strain_step 0.005 -strain_step_max 0.005 -log_view "$@" > "$tmp/log" 2>&1 || true
 printf "%8s %10s %7s %6s %8s %9s\n" strain "stress/MPa" newton cg factors seconds
 awk -F, 'NR > 1 {printf "%8.4f %10.4f %7d %6d %8d %9.1f\n", $1, $2, $9, $10, $11, $14}' "$tmp/out/curve.csv"
-grep -E "^(MatCholFctrNum|KSPSolve|SNESJacobianEval|SNESFunctionEval|PCApply|PCSetUp) " "$tmp/log" | awk '{printf "%-20s %10s s\n", $1, $4}'
+grep -E "^(FNCholAnalyse|FNCholFactor|FNCholSolve|FNHessian|FNHessianConvex|FNHessianPattern|FNEnergy|KSPSolve|SNESSolve) " "$tmp/log" | awk '{printf "%-20s %10s s\n", $1, $4}'
 tail -n 3 "$tmp/log" | grep -E "ramp (completed|stopped)" || grep "fibrilnet:" "$tmp/log" || true

@@ -7,6 +7,9 @@
 #include "fibrilnet/solver.h"
 #include <cholmod.h>
 
+/* -log_view events: analysis, factorisation (all attempts), solves. */
+static PetscLogEvent event_analyse = -1, event_factor, event_solve;
+
 struct _p_FNCholmod {
   cholmod_common   common;
   cholmod_factor  *factor;
@@ -67,7 +70,9 @@ static PetscErrorCode SetUp(PC pc)
   if (A != chol->analysed || state != chol->nonzero_state) {
     if (chol->factor) cholmod_free_factor(&chol->factor, &chol->common);
     PetscCall(Wrap(A, &S));
+    PetscCall(PetscLogEventBegin(event_analyse, pc, 0, 0, 0));
     chol->factor = cholmod_analyze(&S, &chol->common);
+    PetscCall(PetscLogEventEnd(event_analyse, pc, 0, 0, 0));
     PetscCheck(chol->factor, PETSC_COMM_SELF, PETSC_ERR_LIB, "CHOLMOD analysis failed (status %d)", chol->common.status);
     chol->analysed      = A;
     chol->nonzero_state = state;
@@ -76,6 +81,7 @@ static PetscErrorCode SetUp(PC pc)
   if (!chol->refactor) PetscFunctionReturn(0);
 
   t0 = MPI_Wtime();
+  PetscCall(PetscLogEventBegin(event_factor, pc, 0, 0, 0));
   PetscCall(MatCreateVecs(A, &diagonal, NULL));
   PetscCall(MatGetDiagonal(A, diagonal));
   PetscCall(VecSum(diagonal, &mean_diagonal));
@@ -94,6 +100,7 @@ static PetscErrorCode SetUp(PC pc)
     chol->shift = chol->shift > 0 ? 10 * chol->shift : 1e-10;
     PetscCall(PetscInfo(pc, "Hessian not positive definite: refactoring with a shift of %g of the mean diagonal\n", (double)chol->shift));
   }
+  PetscCall(PetscLogEventEnd(event_factor, pc, 0, 0, 0));
   chol->refactor = PETSC_FALSE;
   chol->factorizations++;
   chol->seconds += MPI_Wtime() - t0;
@@ -120,7 +127,9 @@ static PetscErrorCode Apply(PC pc, Vec b, Vec x)
   B.x     = (void *)rhs;
   B.xtype = CHOLMOD_REAL;
   B.dtype = CHOLMOD_DOUBLE;
+  PetscCall(PetscLogEventBegin(event_solve, pc, 0, 0, 0));
   PetscCheck(cholmod_solve2(CHOLMOD_A, chol->factor, &B, NULL, &chol->x, NULL, &chol->y, &chol->e, &chol->common), PETSC_COMM_SELF, PETSC_ERR_LIB, "CHOLMOD solve failed (status %d)", chol->common.status);
+  PetscCall(PetscLogEventEnd(event_solve, pc, 0, 0, 0));
   PetscCall(VecRestoreArrayRead(b, &rhs));
   PetscCall(VecGetArrayWrite(x, &out));
   PetscCall(PetscArraycpy(out, (const PetscScalar *)chol->x->x, n));
@@ -148,6 +157,13 @@ PetscErrorCode FNCholmodCreate(PC pc, FNCholmod *chol_out)
   FNCholmod chol;
 
   PetscFunctionBeginUser;
+  if (event_analyse < 0) {
+    PetscClassId id;
+    PetscCall(PetscClassIdRegister("fibrilnet CHOLMOD", &id));
+    PetscCall(PetscLogEventRegister("FNCholAnalyse", id, &event_analyse));
+    PetscCall(PetscLogEventRegister("FNCholFactor", id, &event_factor));
+    PetscCall(PetscLogEventRegister("FNCholSolve", id, &event_solve));
+  }
   PetscCall(PetscNew(&chol));
   cholmod_start(&chol->common);
   chol->common.print                      = 0; /* statuses are checked here, not printed */

@@ -5,6 +5,24 @@
    assembly writes straight into the matrix's value array. */
 #include "fibrilnet.h"
 
+/* -log_view events: energy (with or without gradient), Hessian values, the
+   convex part's values, pattern builds. */
+static PetscLogEvent event_energy = -1, event_hessian, event_convex, event_pattern;
+
+static PetscErrorCode RegisterEvents(void)
+{
+  PetscClassId id;
+
+  PetscFunctionBeginUser;
+  if (event_energy >= 0) PetscFunctionReturn(0);
+  PetscCall(PetscClassIdRegister("fibrilnet energy", &id));
+  PetscCall(PetscLogEventRegister("FNEnergy", id, &event_energy));
+  PetscCall(PetscLogEventRegister("FNHessian", id, &event_hessian));
+  PetscCall(PetscLogEventRegister("FNHessianConvex", id, &event_convex));
+  PetscCall(PetscLogEventRegister("FNHessianPattern", id, &event_pattern));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode FNEnergyCreate(FNNetwork net, FNEnergy *energy)
 {
   const char *const *names;
@@ -14,6 +32,7 @@ PetscErrorCode FNEnergyCreate(FNNetwork net, FNEnergy *energy)
   FNEnergy           e;
 
   PetscFunctionBeginUser;
+  PetscCall(RegisterEvents());
   PetscCall(PetscNew(&e));
   e->net = net;
   PetscCall(FNTermNames(&n_names, &names));
@@ -36,15 +55,23 @@ PetscErrorCode FNEnergyCreate(FNNetwork net, FNEnergy *energy)
   PetscFunctionReturn(0);
 }
 
-/* Frees the pattern's arrays; the Mat stays, so that solvers holding it keep
-   a valid matrix whose pattern is reset at the next build. */
-static PetscErrorCode DestroyPattern(FNEnergy e)
+/* The element offsets (redone whenever the elements change) and the node
+   rows (kept while they still hold every element's blocks, so the pattern
+   only grows during a run and the Mats keep it, see BuildPattern()). */
+static PetscErrorCode FreeOffsets(FNEnergy e)
 {
   PetscFunctionBeginUser;
-  PetscCall(PetscFree2(e->row_start, e->column));
   PetscCall(PetscFree(e->stride));
   for (PetscInt t = 0; t < e->n_terms; t++) PetscCall(PetscFree(e->base[t]));
   e->pattern_valid = PETSC_FALSE;
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode FreeRows(FNEnergy e)
+{
+  PetscFunctionBeginUser;
+  PetscCall(FreeOffsets(e));
+  PetscCall(PetscFree2(e->row_start, e->column));
   PetscFunctionReturn(0);
 }
 
@@ -52,7 +79,7 @@ PetscErrorCode FNEnergyDestroy(FNEnergy *energy)
 {
   PetscFunctionBeginUser;
   if (!*energy) PetscFunctionReturn(0);
-  PetscCall(DestroyPattern(*energy));
+  PetscCall(FreeRows(*energy));
   PetscCall(MatDestroy(&(*energy)->H));
   PetscCall(MatDestroy(&(*energy)->H_convex));
   for (PetscInt t = 0; t < (*energy)->n_terms; t++) PetscCall(FNTermDestroy(&(*energy)->term[t]));
@@ -66,7 +93,7 @@ PetscErrorCode FNEnergySetPrescribed(FNEnergy e, const PetscBool *prescribed)
   PetscFunctionBeginUser;
   e->n_free = 0;
   for (PetscInt n = 0; n < e->net->n_nodes; n++) e->dof[n] = prescribed[n] ? -1 : e->n_free++;
-  PetscCall(DestroyPattern(e));
+  PetscCall(FreeRows(e));
   PetscCall(MatDestroy(&e->H));
   PetscCall(MatDestroy(&e->H_convex));
   PetscFunctionReturn(0);
@@ -87,6 +114,7 @@ static PetscErrorCode UpdateTerms(FNEnergy e, const PetscReal *x)
 PetscErrorCode FNEnergyEvaluate(FNEnergy e, const PetscReal *x, PetscReal term_energy[], PetscReal *total, PetscReal *gradient)
 {
   PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(event_energy, 0, 0, 0, 0));
   PetscCall(UpdateTerms(e, x));
   if (gradient) PetscCall(PetscArrayzero(gradient, 3 * e->net->n_nodes));
   *total = 0;
@@ -96,6 +124,7 @@ PetscErrorCode FNEnergyEvaluate(FNEnergy e, const PetscReal *x, PetscReal term_e
     if (term_energy) term_energy[t] = value;
     *total += value;
   }
+  PetscCall(PetscLogEventEnd(event_energy, 0, 0, 0, 0));
   PetscFunctionReturn(0);
 }
 
@@ -105,15 +134,17 @@ static int CompareInt(const void *a, const void *b)
   return x < y ? -1 : x > y;
 }
 
-/* Node rows: every free node with itself and with each free node it shares an element with. */
-static PetscErrorCode BuildNodeRows(FNEnergy e)
+/* Node rows: every free node with itself, with each free node it shares an
+   element with, and with the nodes of its previous row (old_start, old_column;
+   NULL at the first build). */
+static PetscErrorCode BuildNodeRows(FNEnergy e, const PetscInt *old_start, const PetscInt *old_column)
 {
   const PetscInt n = e->n_free;
   PetscInt      *count, *fill, total;
 
   PetscFunctionBeginUser;
   PetscCall(PetscCalloc2(n + 1, &count, n + 1, &fill));
-  for (PetscInt i = 0; i < n; i++) count[i] = 1;
+  for (PetscInt i = 0; i < n; i++) count[i] = 1 + (old_start ? old_start[i + 1] - old_start[i] : 0);
   for (PetscInt t = 0; t < e->n_terms; t++) {
     const FNTerm term = e->term[t];
     for (PetscInt el = 0; el < term->n_elements; el++)
@@ -132,6 +163,8 @@ static PetscErrorCode BuildNodeRows(FNEnergy e)
   for (PetscInt i = 0; i < n; i++) {
     e->column[e->row_start[i]] = i;
     fill[i]                    = e->row_start[i] + 1;
+    if (old_start)
+      for (PetscInt k = old_start[i]; k < old_start[i + 1]; k++) e->column[fill[i]++] = old_column[k];
   }
   for (PetscInt t = 0; t < e->n_terms; t++) {
     const FNTerm term = e->term[t];
@@ -159,24 +192,25 @@ static PetscErrorCode BuildNodeRows(FNEnergy e)
   PetscFunctionReturn(0);
 }
 
-static PetscErrorCode BuildPattern(FNEnergy e)
+/* Each element block's offset in the value arrays; *complete is false when
+   the rows miss a block. */
+static PetscErrorCode ComputeOffsets(FNEnergy e, PetscBool *complete)
 {
-  const PetscInt n = e->n_free, nodes = e->net->n_nodes;
-  PetscInt      *ia, *ja;
+  const PetscInt nodes = e->net->n_nodes;
 
   PetscFunctionBeginUser;
-  PetscCall(DestroyPattern(e));
-  PetscCall(BuildNodeRows(e));
+  PetscCall(FreeOffsets(e));
+  *complete = PETSC_TRUE;
   PetscCall(PetscCalloc1(nodes, &e->stride));
   for (PetscInt node = 0; node < nodes; node++) {
     const PetscInt row_node = e->dof[node];
     if (row_node >= 0) e->stride[node] = 3 * (e->row_start[row_node + 1] - e->row_start[row_node]);
   }
-  for (PetscInt t = 0; t < e->n_terms; t++) {
+  for (PetscInt t = 0; t < e->n_terms && *complete; t++) {
     const FNTerm   term = e->term[t];
     const PetscInt npe  = term->npe;
     PetscCall(PetscMalloc1(PetscMax(term->n_elements * npe * npe, 1), &e->base[t]));
-    for (PetscInt el = 0; el < term->n_elements; el++)
+    for (PetscInt el = 0; el < term->n_elements && *complete; el++)
       for (PetscInt a = 0; a < npe; a++)
         for (PetscInt b = 0; b < npe; b++) {
           const PetscInt row_node = e->dof[term->element[el * npe + a]], col_node = e->dof[term->element[el * npe + b]];
@@ -184,12 +218,40 @@ static PetscErrorCode BuildPattern(FNEnergy e)
           if (row_node >= 0 && col_node >= 0) {
             const PetscInt *row = &e->column[e->row_start[row_node]];
             const PetscInt *hit = (const PetscInt *)bsearch(&col_node, row, (size_t)(e->row_start[row_node + 1] - e->row_start[row_node]), sizeof(PetscInt), CompareInt);
-            PetscAssert(hit, PETSC_COMM_SELF, PETSC_ERR_PLIB, "Hessian pattern misses block (%" PetscInt_FMT ", %" PetscInt_FMT ")", row_node, col_node);
-            base = 9 * e->row_start[row_node] + 3 * (PetscInt)(hit - row);
+            if (!hit)
+              *complete = PETSC_FALSE;
+            else
+              base = 9 * e->row_start[row_node] + 3 * (PetscInt)(hit - row);
           }
           e->base[t][(el * npe + a) * npe + b] = base;
         }
   }
+  PetscFunctionReturn(0);
+}
+
+/* When the elements change (the repulsion's pair list) the old rows are kept
+   if they still hold every block: the Mats then keep their pattern, and a
+   factorisation its symbolic analysis. Otherwise the rows grow to the union of
+   the old ones and the new blocks. */
+static PetscErrorCode BuildPattern(FNEnergy e)
+{
+  const PetscInt n = e->n_free;
+  PetscInt      *ia, *ja, *old_start = e->row_start, *old_column = e->column;
+  PetscBool      complete = PETSC_FALSE;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(event_pattern, 0, 0, 0, 0));
+  if (e->row_start) PetscCall(ComputeOffsets(e, &complete));
+  if (complete) {
+    e->pattern_valid = PETSC_TRUE;
+    PetscCall(PetscLogEventEnd(event_pattern, 0, 0, 0, 0));
+    PetscFunctionReturn(0);
+  }
+  e->row_start = e->column = NULL;
+  PetscCall(BuildNodeRows(e, old_start, old_column));
+  PetscCall(PetscFree2(old_start, old_column));
+  PetscCall(ComputeOffsets(e, &complete));
+  PetscAssert(complete, PETSC_COMM_SELF, PETSC_ERR_PLIB, "The Hessian pattern misses an element's block");
   /* Scalar CSR of the same pattern, handed to PETSc for preallocation. */
   PetscCall(PetscMalloc2(3 * n + 1, &ia, 9 * e->row_start[n], &ja));
   ia[0] = 0;
@@ -220,6 +282,7 @@ static PetscErrorCode BuildPattern(FNEnergy e)
   PetscCall(PetscFree2(ia, ja));
   e->pattern_valid = PETSC_TRUE;
   e->pattern_builds++;
+  PetscCall(PetscLogEventEnd(event_pattern, 0, 0, 0, 0));
   PetscFunctionReturn(0);
 }
 
@@ -229,6 +292,7 @@ static PetscErrorCode Assemble(FNEnergy e, const PetscReal *x, PetscBool convex,
   FNHessianTarget target;
 
   PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(convex ? event_convex : event_hessian, 0, 0, 0, 0));
   PetscCall(MatSeqAIJGetArrayWrite(M, &values));
   PetscCall(PetscArrayzero(values, 9 * e->row_start[e->n_free]));
   target.stride = e->stride;
@@ -241,6 +305,7 @@ static PetscErrorCode Assemble(FNEnergy e, const PetscReal *x, PetscBool convex,
     PetscCall(e->term[t]->ops.hessian(e->term[t], x, &target));
   }
   PetscCall(MatSeqAIJRestoreArrayWrite(M, &values));
+  PetscCall(PetscLogEventEnd(convex ? event_convex : event_hessian, 0, 0, 0, 0));
   PetscFunctionReturn(0);
 }
 

@@ -151,7 +151,9 @@ static PetscErrorCode Setup(FNTerm term)
   PetscCall(FNRepulsionParametersFromOptions(&rep->parameters));
   rep->range = FNRepulsionRange(&rep->parameters);
   PetscOptionsBegin(PETSC_COMM_WORLD, NULL, "Repulsion neighbour list", NULL);
-  rep->skin = 0.5 * rep->range;
+  /* Generous: the list (and the Hessian pattern it adds) then survives the
+     relaxation that follows each grip move without a rebuild. */
+  rep->skin = 0.1;
   PetscCall(PetscOptionsReal("-repulsion_skin", "Extra distance beyond the repulsion's range kept in its pair list (um)", NULL, rep->skin, &rep->skin, NULL));
   PetscOptionsEnd();
   PetscCheck(rep->skin > 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-repulsion_skin %g: expected a positive distance", (double)rep->skin);
