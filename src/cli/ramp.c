@@ -80,7 +80,7 @@ PetscErrorCode FNCommandRamp(void)
   RampOutput  out;
   FNNetwork   net;
   FNRamp      ramp;
-  PetscBool   completed;
+  PetscBool   completed, help;
   const char *message;
   PetscReal   stops[128];
 
@@ -101,7 +101,13 @@ PetscErrorCode FNCommandRamp(void)
   PetscCall(PetscArraycpy(stops, out.observe, out.n_observe));
   PetscCall(PetscArraycpy(stops + out.n_observe, out.snapshot, out.n_snapshot));
   PetscCall(FNRampSetStops(ramp, out.n_observe + out.n_snapshot, stops));
-  PetscCall(FNRampRun(ramp, Monitor, &out, &completed, &message));
+  PetscCall(PetscOptionsHasHelp(NULL, &help));
+  if (help) {
+    /* Every option has been read and listed: -help stops before the ramp. */
+    completed = PETSC_TRUE;
+    message   = "-help: options listed, no ramp run";
+  } else
+    PetscCall(FNRampRun(ramp, Monitor, &out, &completed, &message));
   if (completed) PetscCall(PetscPrintf(PETSC_COMM_WORLD, "ramp completed: %s; %" PetscInt_FMT " equilibria in %s/curve.csv\n", message, out.n_rows, out.dir));
   PetscCall(PetscFree(out.rows));
   PetscCall(FNRampDestroy(&ramp));
