@@ -34,7 +34,7 @@ for entry in "${scenes[@]}"; do
   # shellcheck disable=SC2086
   if bin/fibrilnet ramp -net "$tmp/net.txt" -out "$tmp/out" $ramp $run > "$tmp/log" 2> "$tmp/err"; then outcome=completed; else outcome=stopped; fi
   seconds=$(echo "$(date +%s.%N) - $start" | bc)
-  awk -F, -v n="$name" -v o="$outcome" -v s="$seconds" 'NR > 1 {newton += $9; if ($13 > worst) worst = $13; cg = $10; f = $11}
+  awk -F, -v n="$name" -v o="$outcome" -v s="$seconds" 'NR > 1 {newton += $9; cg += $10; if ($13 > worst) worst = $13; f = $11}
     END {printf "%-24s %-10s %7d %6d %8d %12.2e %9.1f\n", n, o, newton, cg, f, worst, s}' "$tmp/out/curve.csv"
   [ "$outcome" = stopped ] && sed 's/^/    /' "$tmp/err"
 done
