@@ -309,23 +309,28 @@ static PetscErrorCode Assemble(FNEnergy e, const PetscReal *x, PetscBool convex,
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode FNEnergyHessian(FNEnergy e, const PetscReal *x, Mat *H)
+/* The exact Hessian (convex false) or its element-wise convex part. */
+static PetscErrorCode HessianOf(FNEnergy e, const PetscReal *x, PetscBool convex, Mat *M)
 {
   PetscFunctionBeginUser;
   PetscCall(UpdateTerms(e, x));
   if (!e->pattern_valid) PetscCall(BuildPattern(e));
-  PetscCall(Assemble(e, x, PETSC_FALSE, e->H));
-  *H = e->H;
+  *M = convex ? e->H_convex : e->H;
+  PetscCall(Assemble(e, x, convex, *M));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNEnergyHessian(FNEnergy e, const PetscReal *x, Mat *H)
+{
+  PetscFunctionBeginUser;
+  PetscCall(HessianOf(e, x, PETSC_FALSE, H));
   PetscFunctionReturn(0);
 }
 
 PetscErrorCode FNEnergyConvexHessian(FNEnergy e, const PetscReal *x, Mat *P)
 {
   PetscFunctionBeginUser;
-  PetscCall(UpdateTerms(e, x));
-  if (!e->pattern_valid) PetscCall(BuildPattern(e));
-  PetscCall(Assemble(e, x, PETSC_TRUE, e->H_convex));
-  *P = e->H_convex;
+  PetscCall(HessianOf(e, x, PETSC_TRUE, P));
   PetscFunctionReturn(0);
 }
 
