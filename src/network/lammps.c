@@ -314,9 +314,12 @@ static PetscErrorCode WriteMinimize(FILE *fp, const void *ctx)
                          "thermo_style    custom step pe ebond eangle evdwl fnorm v_stress\n"
                          "thermo_modify   norm no format float %%.17g\n"
                          "thermo          100\n"
+                         "# fire and quickmin integrate: with lj units' default time step the network blows apart\n"
+                         "timestep        %.17g\n"
                          "min_style       ${min_style}\n"
                          "min_modify      dmax ${dmax}\n"
-                         "minimize        ${etol} ${ftol} ${maxiter} ${maxeval}\n"));
+                         "minimize        ${etol} ${ftol} ${maxiter} ${maxeval}\n",
+                         (double)PAPER_TIME_STEP));
   PetscCall(WriteReport(fp, "strain", "v_strain", ""));
   PetscCall(WriteReport(fp, "pe", "pe", "pJ"));
   PetscCall(WriteReport(fp, "fnorm", "fnorm", "uN"));
