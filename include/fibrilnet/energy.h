@@ -42,3 +42,5 @@ PetscErrorCode FNEnergyHessian(FNEnergy energy, const PetscReal *x, Mat *H);
    positive semidefinite, and definite where every free node is held. */
 PetscErrorCode FNEnergyConvexHessian(FNEnergy energy, const PetscReal *x, Mat *P);
 PetscErrorCode FNEnergyView(FNEnergy energy, PetscViewer viewer);
+/* Index in energy->term[] of the term called name, -1 when -terms left it out. */
+PetscInt FNEnergyTermIndex(FNEnergy energy, const char name[]);

@@ -45,9 +45,8 @@ PetscErrorCode FNCommandEnergy(void)
   /* Every registered term gets a line, 0 when left out by -terms, so scripts see a fixed set. */
   PetscCall(FNTermNames(&n_names, &names));
   for (PetscInt i = 0; i < n_names; i++) {
-    PetscReal value = 0;
-    for (PetscInt t = 0; t < energy->n_terms; t++)
-      if (!strcmp(energy->term[t]->name, names[i])) value = term_energy[t];
+    const PetscInt  t     = FNEnergyTermIndex(energy, names[i]);
+    const PetscReal value = t >= 0 ? term_energy[t] : 0;
     PetscCall(PetscPrintf(PETSC_COMM_WORLD, "energy %s %.17g pJ\n", names[i], (double)value));
   }
   PetscCall(PetscPrintf(PETSC_COMM_WORLD, "energy total %.17g pJ\n", (double)total));

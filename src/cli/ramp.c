@@ -27,10 +27,8 @@ static PetscErrorCode WriteCurve(FILE *f, const void *ctx)
     const FNRampRow *row = &out->rows[r];
     fprintf(f, "%.10g,%.10g", (double)row->strain, (double)row->stress);
     for (PetscInt i = 0; i < n_names; i++) {
-      PetscReal value = 0;
-      for (PetscInt t = 0; t < out->energy->n_terms; t++)
-        if (!strcmp(out->energy->term[t]->name, names[i])) value = row->term_energy[t];
-      fprintf(f, ",%.10g", (double)value);
+      const PetscInt t = FNEnergyTermIndex(out->energy, names[i]);
+      fprintf(f, ",%.10g", (double)(t >= 0 ? row->term_energy[t] : 0));
     }
     fprintf(f, ",%.10g,%.6g,%" PetscInt_FMT ",%" PetscInt_FMT ",%" PetscInt_FMT ",%.4g,%.4g,%.4g\n", (double)row->energy, (double)row->fibril_fraction, row->newton_its, row->linear_its, row->factorizations, (double)row->gradient_norm,
             (double)row->relative_gradient, (double)row->seconds);

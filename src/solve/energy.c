@@ -41,7 +41,7 @@ PetscErrorCode FNEnergyCreate(FNNetwork net, FNEnergy *energy)
   PetscOptionsEnd();
   if (given) {
     for (PetscInt c = 0; c < n_chosen; c++) {
-      for (PetscInt t = 0; t < e->n_terms; t++) PetscCheck(strcmp(chosen[c], e->term[t]->name), PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "-terms: \"%s\" is listed twice", chosen[c]);
+      PetscCheck(FNEnergyTermIndex(e, chosen[c]) < 0, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "-terms: \"%s\" is listed twice", chosen[c]);
       PetscCall(FNTermCreate(chosen[c], net, &e->term[e->n_terms++]));
       PetscCall(PetscFree(chosen[c]));
     }
@@ -339,4 +339,11 @@ PetscErrorCode FNEnergyView(FNEnergy e, PetscViewer viewer)
   PetscFunctionBeginUser;
   for (PetscInt t = 0; t < e->n_terms; t++) PetscCall(e->term[t]->ops.view(e->term[t], viewer));
   PetscFunctionReturn(0);
+}
+
+PetscInt FNEnergyTermIndex(FNEnergy e, const char name[])
+{
+  for (PetscInt t = 0; t < e->n_terms; t++)
+    if (!strcmp(e->term[t]->name, name)) return t;
+  return -1;
 }

@@ -27,9 +27,8 @@ static PetscErrorCode ObserveOptionsFromOptions(ObserveOptions *o)
 /* The term called name, or NULL when -terms left it out. */
 static FNTerm FindTerm(FNEnergy energy, const char name[])
 {
-  for (PetscInt t = 0; t < energy->n_terms; t++)
-    if (!strcmp(energy->term[t]->name, name)) return energy->term[t];
-  return NULL;
+  const PetscInt t = FNEnergyTermIndex(energy, name);
+  return t >= 0 ? energy->term[t] : NULL;
 }
 
 /* The term's energy at x (0 when absent). */
