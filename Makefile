@@ -25,7 +25,7 @@ bin/fibrilnet: build/src/cli/main.o build/libfibrilnet.a
 	@mkdir -p bin
 	$(CC) $(CFLAGS) $^ -o $@ $(LDLIBS)
 
-build/tests/%: tests/unit/%.c tests/unit/check.h build/libfibrilnet.a $(HEADERS)
+build/tests/%: tests/unit/%.c $(wildcard tests/unit/*.h) build/libfibrilnet.a $(HEADERS)
 	@mkdir -p build/tests
 	$(CC) $(CFLAGS) -Itests/unit $< build/libfibrilnet.a -o $@ $(LDLIBS)
 

@@ -7,6 +7,7 @@
 #include "fibrilnet/terms.h"
 #include "fibrilnet/energy.h"
 #include "fibrilnet/solver.h"
+#include "fibrilnet/fracture.h"
 #include "fibrilnet/observe.h"
 #include "fibrilnet/cli.h"
 #include "fibrilnet/util.h"

@@ -31,6 +31,10 @@ typedef struct {
      joined to exactly two segments of its fibril. */
   PetscInt  n_bends;
   PetscInt *bend; /* 3 per bend: previous, middle, next node */
+
+  /* Fracture (solve/fracture.c) marks elements broken; the energy terms skip
+     them. All false after allocation. */
+  PetscBool *segment_broken, *link_broken, *bend_broken;
 } FNNetwork_s;
 typedef FNNetwork_s *FNNetwork;
 

@@ -4,6 +4,7 @@
 #pragma once
 #include <petsc.h>
 #include "fibrilnet/energy.h"
+#include "fibrilnet/fracture.h"
 
 /* A PCSHELL holding a CHOLMOD Cholesky factor of the operator (+ β I). The
    factor is kept (lagged) across Newton iterations and increments and redone
@@ -13,6 +14,12 @@
 typedef struct _p_FNCholmod *FNCholmod;
 PetscErrorCode               FNCholmodCreate(PC pc, FNCholmod *chol);
 PetscErrorCode               FNCholmodRequestRefactor(FNCholmod chol);
+/* Reports a linear solve's CG iterations (and whether it failed); decides
+   whether the next set-up refactors: when this solve cost more than the
+   average solve since the last factorisation, the factorisation counted in. */
+PetscErrorCode FNCholmodSolveDone(FNCholmod chol, PetscInt its, PetscBool failed);
+/* its > 0: refactor when a solve needs more than its iterations instead. */
+PetscErrorCode FNCholmodSetRefactorIterations(FNCholmod chol, PetscInt its);
 /* Whether the next set-up with matrix P will factor it (so P must be current). */
 PetscErrorCode FNCholmodRefactorPending(FNCholmod chol, Mat P, PetscBool *pending);
 /* Factorisations done, time in them (s), the shift of the current factor. */
@@ -28,7 +35,17 @@ typedef struct {
   PetscReal gradient_norm, relative_gradient; /* µN; |g| / g0 of the increment */
   PetscReal seconds;                          /* since the ramp started */
   PetscReal progress;                         /* fraction of the strain path done */
+  PetscInt  broken_links, broken_segments;    /* so far, when breaking is on */
 } FNRampRow;
+
+/* What a run to failure reports (the peak and work over every row so far). */
+typedef struct {
+  PetscReal peak_stress, peak_strain; /* σ_c (MPa) and the strain at it */
+  PetscReal work;                     /* ∫σ dε, MJ/m³ (= MPa) */
+  PetscInt  broken_links, broken_segments, avalanches;
+  PetscBool failed; /* the run ended because the sample failed */
+  PetscReal last_stress, last_strain;
+} FNRampSummary;
 
 typedef struct _p_FNRamp *FNRamp;
 /* Reads the ramp's options (-strain_max, -strain_step, -ramp_rtol, ...) and
@@ -42,3 +59,7 @@ PetscErrorCode FNRampRun(FNRamp ramp, FNRampMonitor monitor, void *ctx, PetscBoo
 /* Strains the ramp must land on exactly (observables, snapshots). */
 PetscErrorCode FNRampSetStops(FNRamp ramp, PetscInt n, const PetscReal strains[]);
 PetscErrorCode FNRampDestroy(FNRamp *ramp);
+PetscErrorCode FNRampGetSummary(FNRamp ramp, FNRampSummary *summary);
+/* The run's fracture (NULL when breaking is off), and the current positions. */
+PetscErrorCode FNRampGetFracture(FNRamp ramp, FNFracture *fracture);
+PetscErrorCode FNRampGetPositions(FNRamp ramp, const PetscReal **x);

@@ -51,6 +51,11 @@ struct _p_FNTerm {
   PetscInt  n_elements;
   PetscInt *element; /* npe node indices per element */
   PetscBool owns_elements;
+  /* Elements e with broken[e / broken_group] set (fracture) are left out:
+     no energy, no force, zero Hessian blocks (the pattern stays). NULL for
+     terms that cannot break. */
+  const PetscBool *broken;
+  PetscInt         broken_group;
   void     *data;
 };
 
@@ -130,6 +135,12 @@ static inline void FNPairLocalHessian(const PetscReal d[3], PetscReal r, PetscRe
       local[(a + 3) * 6 + b]     = -K;
     }
   }
+}
+
+/* Whether fracture removed element e of the term. */
+static inline PetscBool FNTermElementBroken(FNTerm term, PetscInt e)
+{
+  return term->broken && term->broken[e / term->broken_group] ? PETSC_TRUE : PETSC_FALSE;
 }
 
 /* Adds element e's local (3 npe)^2 Hessian, row-major, into the target. */

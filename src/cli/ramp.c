@@ -10,6 +10,8 @@ typedef struct {
   FNRampRow *rows;
   PetscReal  observe[64], snapshot[64];
   PetscInt   n_observe, n_snapshot;
+  FNFracture fracture;  /* NULL when breaking is off */
+  PetscInt   n_written; /* breaks already in DIR/breaks.csv */
 } RampOutput;
 
 static PetscErrorCode WriteCurve(FILE *f, const void *ctx)
@@ -22,7 +24,7 @@ static PetscErrorCode WriteCurve(FILE *f, const void *ctx)
   PetscCall(FNTermNames(&n_names, &names));
   fprintf(f, "strain,stress");
   for (PetscInt i = 0; i < n_names; i++) fprintf(f, ",energy_%s", names[i]);
-  fprintf(f, ",energy_total,fibril_energy_fraction,newton_its,linear_its,factorizations,gradient_norm,relative_gradient,seconds\n");
+  fprintf(f, ",energy_total,fibril_energy_fraction,newton_its,linear_its,factorizations,gradient_norm,relative_gradient,seconds%s\n", out->fracture ? ",broken_links,broken_segments" : "");
   for (PetscInt r = 0; r < out->n_rows; r++) {
     const FNRampRow *row = &out->rows[r];
     fprintf(f, "%.10g,%.10g", (double)row->strain, (double)row->stress);
@@ -30,8 +32,10 @@ static PetscErrorCode WriteCurve(FILE *f, const void *ctx)
       const PetscInt t = FNEnergyTermIndex(out->energy, names[i]);
       fprintf(f, ",%.10g", (double)(t >= 0 ? row->term_energy[t] : 0));
     }
-    fprintf(f, ",%.10g,%.6g,%" PetscInt_FMT ",%" PetscInt_FMT ",%" PetscInt_FMT ",%.4g,%.4g,%.4g\n", (double)row->energy, (double)row->fibril_fraction, row->newton_its, row->linear_its, row->factorizations, (double)row->gradient_norm,
+    fprintf(f, ",%.10g,%.6g,%" PetscInt_FMT ",%" PetscInt_FMT ",%" PetscInt_FMT ",%.4g,%.4g,%.4g", (double)row->energy, (double)row->fibril_fraction, row->newton_its, row->linear_its, row->factorizations, (double)row->gradient_norm,
             (double)row->relative_gradient, (double)row->seconds);
+    if (out->fracture) fprintf(f, ",%" PetscInt_FMT ",%" PetscInt_FMT, row->broken_links, row->broken_segments);
+    fprintf(f, "\n");
   }
   PetscFunctionReturn(0);
 }
@@ -60,6 +64,10 @@ static PetscErrorCode Monitor(FNRamp ramp, const FNRampRow *row, const PetscReal
   out->rows[out->n_rows++] = *row;
   PetscCall(PetscSNPrintf(path, sizeof(path), "%s/curve.csv", out->dir));
   PetscCall(FNFileWrite(path, WriteCurve, out));
+  if (out->fracture && row->broken_links + row->broken_segments != out->n_written) {
+    PetscCall(FNFractureWrite(out->fracture, out->dir));
+    out->n_written = row->broken_links + row->broken_segments;
+  }
   if (IsListed(row->strain, out->observe, out->n_observe)) PetscCall(FNObserve(out->energy, x, row->strain, out->dir));
   if (IsListed(row->strain, out->snapshot, out->n_snapshot)) {
     PetscCall(PetscSNPrintf(path, sizeof(path), "%s/snapshot_%.4f.vtk", out->dir, (double)row->strain));
@@ -67,9 +75,42 @@ static PetscErrorCode Monitor(FNRamp ramp, const FNRampRow *row, const PetscReal
   }
   {
     const PetscReal remaining = row->progress > 0 ? row->seconds * (1 - row->progress) / row->progress : 0;
-    PetscCall(PetscPrintf(PETSC_COMM_WORLD, "strain %.5f  stress %10.5g MPa  newton %2" PetscInt_FMT "  cg %4" PetscInt_FMT "  factorizations %3" PetscInt_FMT "  |g|/g0 %8.2e  elapsed %7.1f s  remaining ~%.0f s\n", (double)row->strain,
-                          (double)row->stress, row->newton_its, row->linear_its, row->factorizations, (double)row->relative_gradient, (double)row->seconds, (double)remaining));
+    char broken[64] = "";
+    if (out->fracture) PetscCall(PetscSNPrintf(broken, sizeof(broken), "  broken %" PetscInt_FMT " links %" PetscInt_FMT " segments", row->broken_links, row->broken_segments));
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD, "strain %.5f  stress %10.5g MPa  newton %2" PetscInt_FMT "  cg %4" PetscInt_FMT "  factorizations %3" PetscInt_FMT "  |g|/g0 %8.2e  elapsed %7.1f s  remaining ~%.0f s%s\n", (double)row->strain,
+                          (double)row->stress, row->newton_its, row->linear_its, row->factorizations, (double)row->relative_gradient, (double)row->seconds, (double)remaining, broken));
   }
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode WriteSummary(FILE *f, const void *ctx)
+{
+  const FNRampSummary *s = (const FNRampSummary *)ctx;
+
+  PetscFunctionBeginUser;
+  fprintf(f, "failed,peak_stress_MPa,peak_strain,work_to_failure_MJ_per_m3,broken_links,broken_segments,avalanches\n");
+  fprintf(f, "%d,%.10g,%.10g,%.10g,%" PetscInt_FMT ",%" PetscInt_FMT ",%" PetscInt_FMT "\n", (int)s->failed, (double)s->peak_stress, (double)s->peak_strain, (double)s->work, s->broken_links, s->broken_segments, s->avalanches);
+  PetscFunctionReturn(0);
+}
+
+/* σ_c, the strain at the peak, the work, what broke; DIR/fracture.csv,
+   the break files and a snapshot of the broken network. */
+static PetscErrorCode ReportFracture(FNRamp ramp, RampOutput *out)
+{
+  FNRampSummary    s;
+  const PetscReal *x;
+  char             path[PETSC_MAX_PATH_LEN];
+
+  PetscFunctionBeginUser;
+  PetscCall(FNRampGetSummary(ramp, &s));
+  PetscCall(FNRampGetPositions(ramp, &x));
+  PetscCall(FNFractureWrite(out->fracture, out->dir));
+  PetscCall(PetscSNPrintf(path, sizeof(path), "%s/fracture.csv", out->dir));
+  PetscCall(FNFileWrite(path, WriteSummary, &s));
+  PetscCall(PetscSNPrintf(path, sizeof(path), "%s/broken.vtk", out->dir));
+  PetscCall(FNWriteVTK(out->energy, x, path));
+  PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%s: strength sigma_c %.6g MPa at strain %.6g; work %.6g MJ/m^3; broken: %" PetscInt_FMT " links, %" PetscInt_FMT " segments in %" PetscInt_FMT " avalanches (%s/breaks.csv, %s/broken.vtk)\n",
+                        s.failed ? "failed" : "not failed", (double)s.peak_stress, (double)s.peak_strain, (double)s.work, s.broken_links, s.broken_segments, s.avalanches, out->dir, out->dir));
   PetscFunctionReturn(0);
 }
 
@@ -99,6 +140,7 @@ PetscErrorCode FNCommandRamp(void)
   PetscCall(PetscArraycpy(stops, out.observe, out.n_observe));
   PetscCall(PetscArraycpy(stops + out.n_observe, out.snapshot, out.n_snapshot));
   PetscCall(FNRampSetStops(ramp, out.n_observe + out.n_snapshot, stops));
+  PetscCall(FNRampGetFracture(ramp, &out.fracture));
   PetscCall(PetscOptionsHasHelp(NULL, &help));
   if (help) {
     /* Every option has been read and listed: -help stops before the ramp. */
@@ -106,6 +148,7 @@ PetscErrorCode FNCommandRamp(void)
     message   = "-help: options listed, no ramp run";
   } else
     PetscCall(FNRampRun(ramp, Monitor, &out, &completed, &message));
+  if (out.fracture && !help) PetscCall(ReportFracture(ramp, &out));
   if (completed) PetscCall(PetscPrintf(PETSC_COMM_WORLD, "ramp completed: %s; %" PetscInt_FMT " equilibria in %s/curve.csv\n", message, out.n_rows, out.dir));
   PetscCall(PetscFree(out.rows));
   PetscCall(FNRampDestroy(&ramp));

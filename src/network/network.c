@@ -19,7 +19,7 @@ PetscErrorCode FNNetworkAllocateSegments(FNNetwork net, PetscInt n_segments)
 {
   PetscFunctionBeginUser;
   net->n_segments = n_segments;
-  PetscCall(PetscCalloc2(2 * n_segments, &net->segment, n_segments, &net->segment_rest));
+  PetscCall(PetscCalloc3(2 * n_segments, &net->segment, n_segments, &net->segment_rest, n_segments, &net->segment_broken));
   PetscFunctionReturn(0);
 }
 
@@ -27,7 +27,7 @@ PetscErrorCode FNNetworkAllocateLinks(FNNetwork net, PetscInt n_links)
 {
   PetscFunctionBeginUser;
   net->n_links = n_links;
-  PetscCall(PetscCalloc3(2 * n_links, &net->link_centre, 2 * FN_LINK_SPRINGS * n_links, &net->link_spring, FN_LINK_SPRINGS * n_links, &net->link_rest));
+  PetscCall(PetscCalloc4(2 * n_links, &net->link_centre, 2 * FN_LINK_SPRINGS * n_links, &net->link_spring, FN_LINK_SPRINGS * n_links, &net->link_rest, n_links, &net->link_broken));
   PetscFunctionReturn(0);
 }
 
@@ -38,7 +38,7 @@ PetscErrorCode FNNetworkFinalize(FNNetwork net)
   PetscInt *count, *neighbour;
 
   PetscFunctionBeginUser;
-  PetscCall(PetscFree(net->bend));
+  PetscCall(PetscFree2(net->bend, net->bend_broken));
   PetscCall(PetscCalloc2(net->n_nodes, &count, 2 * net->n_nodes, &neighbour));
   for (PetscInt s = 0; s < net->n_segments; s++) {
     for (PetscInt side = 0; side < 2; side++) {
@@ -50,7 +50,7 @@ PetscErrorCode FNNetworkFinalize(FNNetwork net)
   net->n_bends = 0;
   for (PetscInt n = 0; n < net->n_nodes; n++)
     if (count[n] == 2) net->n_bends++;
-  PetscCall(PetscMalloc1(3 * net->n_bends, &net->bend));
+  PetscCall(PetscCalloc2(3 * net->n_bends, &net->bend, net->n_bends, &net->bend_broken));
   for (PetscInt n = 0, b = 0; n < net->n_nodes; n++) {
     if (count[n] != 2) continue;
     net->bend[3 * b]     = neighbour[2 * n];
@@ -67,9 +67,9 @@ PetscErrorCode FNNetworkDestroy(FNNetwork *net)
   PetscFunctionBeginUser;
   if (!*net) PetscFunctionReturn(0);
   PetscCall(PetscFree3((*net)->x, (*net)->fibril, (*net)->grip));
-  PetscCall(PetscFree2((*net)->segment, (*net)->segment_rest));
-  PetscCall(PetscFree3((*net)->link_centre, (*net)->link_spring, (*net)->link_rest));
-  PetscCall(PetscFree((*net)->bend));
+  PetscCall(PetscFree3((*net)->segment, (*net)->segment_rest, (*net)->segment_broken));
+  PetscCall(PetscFree4((*net)->link_centre, (*net)->link_spring, (*net)->link_rest, (*net)->link_broken));
+  PetscCall(PetscFree2((*net)->bend, (*net)->bend_broken));
   PetscCall(PetscFree(*net));
   PetscFunctionReturn(0);
 }
@@ -113,8 +113,10 @@ PetscErrorCode FNNetworkSpanningFraction(FNNetwork net, PetscReal *fraction)
   PetscFunctionBeginUser;
   PetscCall(PetscMalloc1(net->n_nodes, &parent));
   for (PetscInt n = 0; n < net->n_nodes; n++) parent[n] = n;
-  for (PetscInt s = 0; s < net->n_segments; s++) Join(parent, net->segment[2 * s], net->segment[2 * s + 1]);
-  for (PetscInt l = 0; l < FN_LINK_SPRINGS * net->n_links; l++) Join(parent, net->link_spring[2 * l], net->link_spring[2 * l + 1]);
+  for (PetscInt s = 0; s < net->n_segments; s++)
+    if (!net->segment_broken[s]) Join(parent, net->segment[2 * s], net->segment[2 * s + 1]);
+  for (PetscInt l = 0; l < FN_LINK_SPRINGS * net->n_links; l++)
+    if (!net->link_broken[l / FN_LINK_SPRINGS]) Join(parent, net->link_spring[2 * l], net->link_spring[2 * l + 1]);
   /* Each grip moves as one rigid body, so its nodes belong together. */
   for (PetscInt n = 0; n < net->n_nodes; n++) {
     const PetscInt g = net->grip[n];

@@ -20,6 +20,11 @@ struct _p_FNCholmod {
   PetscReal        shift;    /* β of the current factor, relative to the mean diagonal */
   PetscInt         factorizations;
   PetscReal        seconds;
+  /* Lagging: what a factorisation costs in CG iterations, and the solves and
+     CG iterations since the newest factor. */
+  PetscReal factor_cost;
+  PetscInt  solves_since, its_since;
+  PetscInt  refactor_its; /* > 0: refactor past this many iterations instead */
 };
 
 /* The symmetric SeqAIJ matrix as CHOLMOD's CSC (the same arrays: CSR of a
@@ -74,6 +79,13 @@ static PetscErrorCode SetUp(PC pc)
     chol->factor = cholmod_analyze(&S, &chol->common);
     PetscCall(PetscLogEventEnd(event_analyse, pc, 0, 0, 0));
     PetscCheck(chol->factor, PETSC_COMM_SELF, PETSC_ERR_LIB, "CHOLMOD analysis failed (status %d)", chol->common.status);
+    /* A factorisation runs BLAS-3 kernels; a CG iteration (two triangular
+       solves, 4 flops per factor entry, plus a product with A) is
+       memory-bound. On this machine at 1500 fibrils one factorisation took
+       as long as about 115 CG iterations, which is fl / (25 lnz). The count
+       (not a timer) keeps runs deterministic. */
+    chol->factor_cost   = chol->common.fl / (25 * PetscMax(chol->common.lnz, 1));
+    chol->factor_cost   = PetscMax(chol->factor_cost, 1);
     chol->analysed      = A;
     chol->nonzero_state = state;
     chol->refactor      = PETSC_TRUE;
@@ -101,7 +113,9 @@ static PetscErrorCode SetUp(PC pc)
     PetscCall(PetscInfo(pc, "Hessian not positive definite: refactoring with a shift of %g of the mean diagonal\n", (double)chol->shift));
   }
   PetscCall(PetscLogEventEnd(event_factor, pc, 0, 0, 0));
-  chol->refactor = PETSC_FALSE;
+  chol->refactor     = PETSC_FALSE;
+  chol->solves_since = 0;
+  chol->its_since    = 0;
   chol->factorizations++;
   chol->seconds += MPI_Wtime() - t0;
   PetscFunctionReturn(0);
@@ -183,6 +197,32 @@ PetscErrorCode FNCholmodRequestRefactor(FNCholmod chol)
 {
   PetscFunctionBeginUser;
   chol->refactor = PETSC_TRUE;
+  PetscFunctionReturn(0);
+}
+
+/* The lagging rule: the average cost of a linear solve since the newest
+   factorisation, the factorisation included, falls while the factor is fresh
+   and rises once CG needs more iterations than that average; then a new
+   factor pays. Refactoring at that point minimises the average cost per
+   solve when iteration counts grow with the factor's age. A floppy network,
+   whose convex part preconditions poorly even when fresh, is not refactored
+   in vain, since the rule compares with what the factor has been doing. */
+PetscErrorCode FNCholmodSolveDone(FNCholmod chol, PetscInt its, PetscBool failed)
+{
+  PetscFunctionBeginUser;
+  chol->solves_since++;
+  chol->its_since += its;
+  if (failed) chol->refactor = PETSC_TRUE;
+  else if (chol->refactor_its > 0) chol->refactor = (PetscBool)(chol->refactor || its > chol->refactor_its);
+  else if (its > (chol->factor_cost + chol->its_since) / chol->solves_since) chol->refactor = PETSC_TRUE;
+  if (chol->refactor) PetscCall(PetscInfo(NULL, "CHOLMOD factor %" PetscInt_FMT " (cost %.0f CG iterations) retired after %" PetscInt_FMT " solves, %" PetscInt_FMT " iterations\n", chol->factorizations, (double)chol->factor_cost, chol->solves_since, chol->its_since));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNCholmodSetRefactorIterations(FNCholmod chol, PetscInt its)
+{
+  PetscFunctionBeginUser;
+  chol->refactor_its = its;
   PetscFunctionReturn(0);
 }
 

@@ -264,28 +264,43 @@ typedef struct {
   PetscReal       *bend_energy;     /* per node: bending energy at the node (pJ) */
 } VTKData;
 
+/* Line l (segments first, then link springs) was removed by fracture. */
+static PetscBool LineBroken(FNNetwork net, PetscInt l)
+{
+  return l < net->n_segments ? net->segment_broken[l] : net->link_broken[(l - net->n_segments) / FN_LINK_SPRINGS];
+}
+
+/* Broken elements are left out of the snapshot. */
 static PetscErrorCode WriteVTK(FILE *f, const void *ctx)
 {
   const VTKData  *v         = (const VTKData *)ctx;
   const FNNetwork net       = v->net;
   const PetscInt  n_springs = FN_LINK_SPRINGS * net->n_links;
+  PetscInt        n_lines   = 0;
 
   PetscFunctionBeginUser;
+  for (PetscInt l = 0; l < v->n_lines; l++)
+    if (!LineBroken(net, l)) n_lines++;
   fprintf(f, "# vtk DataFile Version 3.0\n");
-  fprintf(f, "fibrilnet network: %" PetscInt_FMT " nodes, %" PetscInt_FMT " segments, %" PetscInt_FMT " link springs; um, pJ\n", net->n_nodes, net->n_segments, n_springs);
+  fprintf(f, "fibrilnet network: %" PetscInt_FMT " nodes, %" PetscInt_FMT " segments, %" PetscInt_FMT " link springs, %" PetscInt_FMT " lines intact; um, pJ\n", net->n_nodes, net->n_segments, n_springs, n_lines);
   fprintf(f, "ASCII\nDATASET POLYDATA\n");
   fprintf(f, "POINTS %" PetscInt_FMT " double\n", net->n_nodes);
   for (PetscInt n = 0; n < net->n_nodes; n++) fprintf(f, "%.9g %.9g %.9g\n", (double)v->x[3 * n], (double)v->x[3 * n + 1], (double)v->x[3 * n + 2]);
-  fprintf(f, "LINES %" PetscInt_FMT " %" PetscInt_FMT "\n", v->n_lines, 3 * v->n_lines);
-  for (PetscInt s = 0; s < net->n_segments; s++) fprintf(f, "2 %" PetscInt_FMT " %" PetscInt_FMT "\n", net->segment[2 * s], net->segment[2 * s + 1]);
-  for (PetscInt s = 0; s < n_springs; s++) fprintf(f, "2 %" PetscInt_FMT " %" PetscInt_FMT "\n", net->link_spring[2 * s], net->link_spring[2 * s + 1]);
-  fprintf(f, "CELL_DATA %" PetscInt_FMT "\n", v->n_lines);
+  fprintf(f, "LINES %" PetscInt_FMT " %" PetscInt_FMT "\n", n_lines, 3 * n_lines);
+  for (PetscInt l = 0; l < v->n_lines; l++) {
+    const PetscInt *pair = l < net->n_segments ? &net->segment[2 * l] : &net->link_spring[2 * (l - net->n_segments)];
+    if (!LineBroken(net, l)) fprintf(f, "2 %" PetscInt_FMT " %" PetscInt_FMT "\n", pair[0], pair[1]);
+  }
+  fprintf(f, "CELL_DATA %" PetscInt_FMT "\n", n_lines);
   fprintf(f, "SCALARS kind int 1\nLOOKUP_TABLE default\n");
-  for (PetscInt l = 0; l < v->n_lines; l++) fprintf(f, "%d\n", l < net->n_segments ? 0 : 1);
+  for (PetscInt l = 0; l < v->n_lines; l++)
+    if (!LineBroken(net, l)) fprintf(f, "%d\n", l < net->n_segments ? 0 : 1);
   fprintf(f, "SCALARS strain double 1\nLOOKUP_TABLE default\n");
-  for (PetscInt l = 0; l < v->n_lines; l++) fprintf(f, "%.9g\n", (double)v->strain[l]);
+  for (PetscInt l = 0; l < v->n_lines; l++)
+    if (!LineBroken(net, l)) fprintf(f, "%.9g\n", (double)v->strain[l]);
   fprintf(f, "SCALARS energy double 1\nLOOKUP_TABLE default\n");
-  for (PetscInt l = 0; l < v->n_lines; l++) fprintf(f, "%.9g\n", (double)v->energy[l]);
+  for (PetscInt l = 0; l < v->n_lines; l++)
+    if (!LineBroken(net, l)) fprintf(f, "%.9g\n", (double)v->energy[l]);
   fprintf(f, "POINT_DATA %" PetscInt_FMT "\n", net->n_nodes);
   fprintf(f, "SCALARS fibril int 1\nLOOKUP_TABLE default\n");
   for (PetscInt n = 0; n < net->n_nodes; n++) fprintf(f, "%" PetscInt_FMT "\n", net->fibril[n]);

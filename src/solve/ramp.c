@@ -30,9 +30,11 @@ struct _p_FNRamp {
   FNCholmod  chol; /* NULL when the user chose another -pc_type */
   Vec        u, u_saved, u_previous;
   PetscReal  g0;                             /* gradient norm the increment starts from */
-  PetscInt   factorizations_seen, fresh_its; /* CG iterations with the newest factor's first use */
   PetscInt   n_stops;
   PetscReal *stops; /* strains the ramp must land on, sorted */
+
+  FNFracture    fracture; /* NULL when breaking is off */
+  FNRampSummary summary;
 };
 
 static PetscErrorCode SetPrescribed(FNRamp ramp, PetscReal strain)
@@ -141,18 +143,7 @@ static PetscErrorCode PostSolve(KSP ksp, Vec b, Vec x, void *ctx)
     PetscCall(PetscInfo(ksp, "Negative curvature at the first CG iteration: taking the preconditioned gradient step\n"));
   } else if (reason == KSP_DIVERGED_INDEFINITE_MAT)
     PetscCall(PetscInfo(ksp, "Negative curvature after %" PetscInt_FMT " CG iterations: taking the truncated Newton step\n", its));
-  if (ramp->chol) {
-    /* A fresh factor sets the count to beat: where the convex part is far
-       from the Hessian (floppy networks), even a fresh factor needs many CG
-       iterations, and refactoring would not help. */
-    PetscInt factorizations;
-    PetscCall(FNCholmodGetStats(ramp->chol, &factorizations, NULL, NULL));
-    if (factorizations != ramp->factorizations_seen) {
-      ramp->factorizations_seen = factorizations;
-      ramp->fresh_its           = its;
-    }
-    if (its > PetscMax(ramp->refactor_its, 2 * ramp->fresh_its) || (reason < 0 && reason != KSP_DIVERGED_INDEFINITE_MAT)) PetscCall(FNCholmodRequestRefactor(ramp->chol));
-  }
+  if (ramp->chol) PetscCall(FNCholmodSolveDone(ramp->chol, its, (PetscBool)(reason < 0 && reason != KSP_DIVERGED_INDEFINITE_MAT)));
   PetscFunctionReturn(0);
 }
 
@@ -288,8 +279,8 @@ static PetscErrorCode ReadOptions(FNRamp ramp)
   PetscCall(PetscOptionsInt("-ramp_easy_its", "An increment solved in at most this many Newton iterations lets the next one grow", NULL, ramp->easy_its, &ramp->easy_its, NULL));
   ramp->max_displacement = 0.05;
   PetscCall(PetscOptionsReal("-ramp_max_displacement", "Largest distance a node moves in one Newton step (um)", NULL, ramp->max_displacement, &ramp->max_displacement, NULL));
-  ramp->refactor_its = 20;
-  PetscCall(PetscOptionsInt("-ramp_refactor_its", "Refactor the CHOLMOD preconditioner when CG needed more iterations than this", NULL, ramp->refactor_its, &ramp->refactor_its, NULL));
+  ramp->refactor_its = 0;
+  PetscCall(PetscOptionsInt("-ramp_refactor_its", "Refactor the CHOLMOD preconditioner when CG needed more iterations than this (0: when a solve costs more than the average solve since the last factorisation, the factorisation included)", NULL, ramp->refactor_its, &ramp->refactor_its, NULL));
   PetscOptionsEnd();
   PetscCheck(ramp->strain_max != 0 && !PetscIsInfOrNanReal(ramp->strain_max), PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-strain_max %g: expected a non-zero strain", (double)ramp->strain_max);
   PetscCheck(ramp->n_path > 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-strain_path: expected at least one strain");
@@ -345,6 +336,7 @@ static PetscErrorCode CreateSolver(FNRamp ramp)
   /* -pc_type replaced the CHOLMOD shell (and freed it). */
   PetscCall(PCGetType(pc, &type));
   if (strcmp(type, PCSHELL)) ramp->chol = NULL;
+  else PetscCall(FNCholmodSetRefactorIterations(ramp->chol, ramp->refactor_its));
   PetscFunctionReturn(0);
 }
 
@@ -373,6 +365,7 @@ PetscErrorCode FNRampCreate(FNEnergy energy, FNRamp *ramp_out)
   PetscCall(FNEnergySetPrescribed(energy, prescribed));
   PetscCall(PetscFree(prescribed));
   PetscCall(CreateSolver(ramp));
+  PetscCall(FNFractureCreate(net, &ramp->fracture));
   *ramp_out = ramp;
   PetscFunctionReturn(0);
 }
@@ -398,6 +391,7 @@ PetscErrorCode FNRampDestroy(FNRamp *ramp)
   PetscCall(VecDestroy(&(*ramp)->u_previous));
   PetscCall(PetscFree3((*ramp)->x, (*ramp)->x_reference, (*ramp)->gradient));
   PetscCall(PetscFree((*ramp)->stops));
+  PetscCall(FNFractureDestroy(&(*ramp)->fracture));
   PetscCall(PetscFree(*ramp));
   PetscFunctionReturn(0);
 }
@@ -429,6 +423,7 @@ static PetscErrorCode MakeRow(FNRamp ramp, PetscInt newton_its, PetscInt linear_
   row->relative_gradient = ramp->g0 > 0 ? gradient_norm / ramp->g0 : 0;
   row->seconds           = MPI_Wtime() - t_start;
   if (ramp->chol) PetscCall(FNCholmodGetStats(ramp->chol, &row->factorizations, NULL, NULL));
+  if (ramp->fracture) PetscCall(FNFractureGetCounts(ramp->fracture, &row->broken_links, &row->broken_segments));
   PetscFunctionReturn(0);
 }
 
@@ -468,46 +463,172 @@ static PetscReal NextTarget(FNRamp ramp, PetscReal strain, PetscReal goal, Petsc
   return target;
 }
 
+/* Newton from ramp->u at the prescribed strain; g0 is the gradient there,
+   before the predictor moved u. */
+static PetscErrorCode Solve(FNRamp ramp, SNESConvergedReason *reason, PetscInt *its, PetscInt *linear_its, PetscReal *gnorm)
+{
+  PetscFunctionBeginUser;
+  PetscCall(SNESSolve(ramp->snes, NULL, ramp->u));
+  PetscCall(SNESGetConvergedReason(ramp->snes, reason));
+  PetscCall(SNESGetIterationNumber(ramp->snes, its));
+  PetscCall(SNESGetLinearSolveIterations(ramp->snes, linear_its));
+  PetscCall(SNESGetFunctionNorm(ramp->snes, gnorm));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode StartIncrement(FNRamp ramp, PetscReal target)
+{
+  Vec g;
+
+  PetscFunctionBeginUser;
+  PetscCall(SetPrescribed(ramp, target));
+  PetscCall(SNESGetFunction(ramp->snes, &g, NULL, NULL));
+  PetscCall(FormGradient(ramp->snes, ramp->u, g, ramp));
+  PetscCall(VecNorm(g, NORM_2, &ramp->g0));
+  PetscFunctionReturn(0);
+}
+
+/* Peak stress, work and failure, after every equilibrium of a run with
+   breaking: failed once the stress has fallen below the failure fraction of
+   its peak after something broke, or when no cluster joins the grips. */
+static PetscErrorCode UpdateSummary(FNRamp ramp, const FNRampRow *row, PetscBool first, const char **failure)
+{
+  FNRampSummary *sum = &ramp->summary;
+  PetscReal      failure_fraction, spanning;
+
+  PetscFunctionBeginUser;
+  *failure = NULL;
+  if (!first) sum->work += 0.5 * (sum->last_stress + row->stress) * (row->strain - sum->last_strain);
+  sum->last_stress = row->stress;
+  sum->last_strain = row->strain;
+  if (first || row->stress > sum->peak_stress) {
+    sum->peak_stress = row->stress;
+    sum->peak_strain = row->strain;
+  }
+  if (!ramp->fracture) PetscFunctionReturn(0);
+  PetscCall(FNFractureGetCounts(ramp->fracture, &sum->broken_links, &sum->broken_segments));
+  if (sum->broken_links + sum->broken_segments == 0) PetscFunctionReturn(0);
+  PetscCall(FNFractureGetControl(ramp->fracture, NULL, &failure_fraction));
+  if (sum->peak_stress > 0 && row->stress < failure_fraction * sum->peak_stress) *failure = "the stress fell below the failure fraction of its peak";
+  PetscCall(FNNetworkSpanningFraction(ramp->net, &spanning));
+  if (spanning == 0) *failure = "no load path is left between the grips";
+  if (*failure) sum->failed = PETSC_TRUE;
+  PetscFunctionReturn(0);
+}
+
+/* Breaks what is over threshold at the current equilibrium and re-solves at
+   the same strain until nothing is: one avalanche, each state a curve row.
+   *failure is set when the sample failed; *stopped when a re-solve did not
+   converge (message in why). */
+static PetscErrorCode Avalanche(FNRamp ramp, FNRampRow *row, FNRampMonitor monitor, void *ctx, PetscLogDouble t_start, const char **failure, PetscBool *stopped, char why[], size_t why_size)
+{
+  const PetscReal stress_before = row->stress;
+  PetscInt        total         = 0;
+  PetscReal       ratio;
+
+  PetscFunctionBeginUser;
+  *stopped = PETSC_FALSE;
+  *failure = NULL;
+  PetscCall(FNFractureCriticalRatio(ramp->fracture, ramp->x, &ratio, NULL, NULL));
+  while (ratio >= 1 && !*failure) {
+    SNESConvergedReason reason;
+    PetscInt            n, its, linear_its, max_it;
+    PetscReal           gnorm;
+
+    PetscCall(FNFractureBreak(ramp->fracture, ramp->x, ramp->strain, row->stress, &n));
+    total += n;
+    PetscCall(StartIncrement(ramp, ramp->strain));
+    PetscCall(VecCopy(ramp->u, ramp->u_saved));
+    /* Released pieces may travel far (each Newton step moves a node at most
+       -ramp_max_displacement), and the strain cannot be cut here: allow
+       many more iterations than an increment gets. */
+    PetscCall(SNESGetTolerances(ramp->snes, NULL, NULL, NULL, &max_it, NULL));
+    PetscCall(SNESSetTolerances(ramp->snes, PETSC_DEFAULT, PETSC_DEFAULT, PETSC_DEFAULT, 20 * max_it, PETSC_DEFAULT));
+    PetscCall(Solve(ramp, &reason, &its, &linear_its, &gnorm));
+    PetscCall(SNESSetTolerances(ramp->snes, PETSC_DEFAULT, PETSC_DEFAULT, PETSC_DEFAULT, max_it, PETSC_DEFAULT));
+    if (reason <= 0) {
+      PetscCall(VecCopy(ramp->u_saved, ramp->u));
+      PetscCall(Scatter(ramp, ramp->u));
+      PetscCall(PetscSNPrintf(why, why_size, "no equilibrium found at strain %g after breaking %" PetscInt_FMT " elements (%s, |g|/g0 = %.3g)", (double)ramp->strain, total, SNESConvergedReasons[reason], (double)(gnorm / ramp->g0)));
+      *stopped = PETSC_TRUE;
+      break;
+    }
+    PetscCall(Scatter(ramp, ramp->u));
+    PetscCall(MakeRow(ramp, its, linear_its, gnorm, t_start, row));
+    PetscCall(UpdateSummary(ramp, row, PETSC_FALSE, failure));
+    PetscCall(monitor(ramp, row, ramp->x, ctx));
+    PetscCall(FNFractureCriticalRatio(ramp->fracture, ramp->x, &ratio, NULL, NULL));
+  }
+  if (total) {
+    PetscCall(FNFractureRecordAvalanche(ramp->fracture, ramp->strain, stress_before, row->stress, total));
+    ramp->summary.avalanches++;
+  }
+  PetscFunctionReturn(0);
+}
+
+/* The increment that should bring the critical ratio from r (at the current
+   strain) to just above 1, from its slope: a located first break. */
+static PetscReal AimAtThreshold(PetscReal r, PetscReal slope, PetscReal rtol, PetscReal smallest, PetscReal largest)
+{
+  const PetscReal aim = slope > 0 ? (1 + 0.5 * rtol - r) / slope : largest;
+  return PetscMin(PetscMax(aim, smallest), largest);
+}
+
 PetscErrorCode FNRampRun(FNRamp ramp, FNRampMonitor monitor, void *ctx, PetscBool *completed, const char **message)
 {
   static char          why[256];
   const PetscLogDouble t_start = MPI_Wtime();
   PetscReal            strain = 0, step = ramp->strain_step, previous_step = 0, path_length = 0, travelled = 0;
-  PetscBool            have_previous = PETSC_FALSE;
+  PetscReal            locate_rtol = 0, ratio = 0, nominal_step = 0;
+  PetscBool            have_previous = PETSC_FALSE, locating = PETSC_FALSE;
+  const char          *failure       = NULL;
   FNRampRow            row;
 
   PetscFunctionBeginUser;
   *completed = PETSC_TRUE;
   *message   = "reached the end of the strain path";
+  if (ramp->fracture) PetscCall(FNFractureGetControl(ramp->fracture, &locate_rtol, NULL));
   for (PetscInt w = 0; w < ramp->n_path; w++) path_length += PetscAbsReal(ramp->path[w] - (w ? ramp->path[w - 1] : 0));
+  PetscCall(PetscMemzero(&ramp->summary, sizeof(ramp->summary)));
   PetscCall(SetPrescribed(ramp, 0));
   PetscCall(Gather(ramp, ramp->x, ramp->u));
   ramp->g0 = 0;
   PetscCall(MakeRow(ramp, 0, 0, 0, t_start, &row));
+  PetscCall(UpdateSummary(ramp, &row, PETSC_TRUE, &failure));
   PetscCall(monitor(ramp, &row, ramp->x, ctx));
-  for (PetscInt w = 0; w < ramp->n_path && *completed; w++) {
+  for (PetscInt w = 0; w < ramp->n_path && *completed && !failure; w++) {
     const PetscReal goal = ramp->path[w];
-    while (PetscAbsReal(goal - strain) > 1e-12 * PetscMax(1, PetscAbsReal(goal))) {
+    while (PetscAbsReal(goal - strain) > 1e-12 * PetscMax(1, PetscAbsReal(goal)) && !failure) {
       const PetscReal     target = NextTarget(ramp, strain, goal, step);
-      PetscReal           gnorm;
+      PetscReal           gnorm, new_ratio = 0;
       SNESConvergedReason reason;
       PetscInt            its, linear_its;
-      Vec                 g;
 
       PetscCall(VecCopy(ramp->u, ramp->u_saved));
-      PetscCall(SetPrescribed(ramp, target));
-      PetscCall(SNESGetFunction(ramp->snes, &g, NULL, NULL));
-      PetscCall(FormGradient(ramp->snes, ramp->u, g, ramp));
-      PetscCall(VecNorm(g, NORM_2, &ramp->g0));
+      PetscCall(StartIncrement(ramp, target));
       /* The secant predictor extrapolates along the path only while it keeps its direction. */
       PetscCall(Predict(ramp, (PetscBool)(have_previous && previous_step * (target - strain) > 0), target - strain, previous_step));
-      PetscCall(SNESSolve(ramp->snes, NULL, ramp->u));
-      PetscCall(SNESGetConvergedReason(ramp->snes, &reason));
-      PetscCall(SNESGetIterationNumber(ramp->snes, &its));
-      PetscCall(SNESGetLinearSolveIterations(ramp->snes, &linear_its));
-      PetscCall(SNESGetFunctionNorm(ramp->snes, &gnorm));
+      PetscCall(Solve(ramp, &reason, &its, &linear_its, &gnorm));
+      if (reason > 0) PetscCall(Scatter(ramp, ramp->u));
+      if (reason > 0 && ramp->fracture) {
+        PetscCall(FNFractureCriticalRatio(ramp->fracture, ramp->x, &new_ratio, NULL, NULL));
+        if (locate_rtol > 0 && new_ratio > 1 + locate_rtol && PetscAbsReal(target - strain) > ramp->strain_step_min) {
+          /* Overshot the first break: back to the last equilibrium, aiming at the threshold. */
+          const PetscReal slope = (new_ratio - ratio) / PetscAbsReal(target - strain);
+          if (!locating) nominal_step = step;
+          locating = PETSC_TRUE;
+          step     = AimAtThreshold(ratio, slope, locate_rtol, ramp->strain_step_min, 0.9 * PetscAbsReal(target - strain));
+          PetscCall(VecCopy(ramp->u_saved, ramp->u));
+          PetscCall(SetPrescribed(ramp, strain));
+          PetscCall(Scatter(ramp, ramp->u));
+          PetscCall(PetscInfo(ramp->snes, "Strain %g overshoots a break (strain/threshold %g): retrying with increment %g\n", (double)target, (double)new_ratio, (double)step));
+          continue;
+        }
+      }
       if (reason > 0) {
-        PetscCall(Scatter(ramp, ramp->u));
+        const PetscReal slope = (new_ratio - ratio) / PetscAbsReal(target - strain);
+        PetscBool       stopped;
+
         PetscCall(VecCopy(ramp->u_saved, ramp->u_previous));
         travelled += PetscAbsReal(target - strain);
         previous_step = target - strain;
@@ -515,8 +636,24 @@ PetscErrorCode FNRampRun(FNRamp ramp, FNRampMonitor monitor, void *ctx, PetscBoo
         strain        = target;
         PetscCall(MakeRow(ramp, its, linear_its, gnorm, t_start, &row));
         row.progress = travelled / path_length;
+        PetscCall(UpdateSummary(ramp, &row, PETSC_FALSE, &failure));
         PetscCall(monitor(ramp, &row, ramp->x, ctx));
-        if (its <= ramp->easy_its) step = PetscMin(1.5 * step, ramp->strain_step_max);
+        if (!locating && its <= ramp->easy_its) step = PetscMin(1.5 * step, ramp->strain_step_max);
+        if (!ramp->fracture) continue;
+        if (new_ratio >= 1) {
+          PetscCall(Avalanche(ramp, &row, monitor, ctx, t_start, &failure, &stopped, why, sizeof(why)));
+          if (stopped) {
+            *completed = PETSC_FALSE;
+            *message   = why;
+            break;
+          }
+          /* The topology changed: the next increment starts from an affine predictor. */
+          have_previous = PETSC_FALSE;
+          if (locating) step = nominal_step;
+          locating = PETSC_FALSE;
+          PetscCall(FNFractureCriticalRatio(ramp->fracture, ramp->x, &new_ratio, NULL, NULL));
+        } else if (locating) step = AimAtThreshold(new_ratio, slope, locate_rtol, ramp->strain_step_min, nominal_step);
+        ratio = new_ratio;
       } else {
         /* Back to the last equilibrium, with a fresh factor and half the step. */
         PetscCall(VecCopy(ramp->u_saved, ramp->u));
@@ -535,5 +672,30 @@ PetscErrorCode FNRampRun(FNRamp ramp, FNRampMonitor monitor, void *ctx, PetscBoo
       }
     }
   }
+  if (failure) {
+    PetscCall(PetscSNPrintf(why, sizeof(why), "the sample failed at strain %g: %s", (double)strain, failure));
+    *message = why;
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNRampGetSummary(FNRamp ramp, FNRampSummary *summary)
+{
+  PetscFunctionBeginUser;
+  *summary = ramp->summary;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNRampGetFracture(FNRamp ramp, FNFracture *fracture)
+{
+  PetscFunctionBeginUser;
+  *fracture = ramp->fracture;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNRampGetPositions(FNRamp ramp, const PetscReal **x)
+{
+  PetscFunctionBeginUser;
+  *x = ramp->x;
   PetscFunctionReturn(0);
 }

@@ -43,6 +43,7 @@ static PetscErrorCode Energy(FNTerm term, const PetscReal *x, PetscReal *energy,
     const PetscInt *node = &term->element[3 * e];
     Angle           t;
 
+    if (FNTermElementBroken(term, e)) continue;
     PetscCall(ComputeAngle(x, node, &t));
     sum += K * t.one_minus_c;
     if (!gradient) continue;
@@ -63,6 +64,7 @@ static PetscErrorCode Hessian(FNTerm term, const PetscReal *x, const FNHessianTa
     Angle     t;
     PetscReal h[2][2][3][3]; /* ∂²c/∂s∂t for s, t in {u, v} */
 
+    if (FNTermElementBroken(term, e)) continue;
     PetscCall(ComputeAngle(x, &term->element[3 * e], &t));
     for (PetscInt i = 0; i < 3; i++) {
       const PetscReal ui = t.u[i] / t.a, vi = t.v[i] / t.b;
@@ -98,6 +100,11 @@ static PetscErrorCode ElementState(FNTerm term, const PetscReal *x, PetscReal *e
   for (PetscInt e = 0; e < term->n_elements; e++) {
     Angle t;
 
+    if (FNTermElementBroken(term, e)) {
+      if (energy) energy[e] = 0;
+      if (strain) strain[e] = 0;
+      continue;
+    }
     PetscCall(ComputeAngle(x, &term->element[3 * e], &t));
     if (energy) energy[e] = K * t.one_minus_c;
     if (strain) strain[e] = PetscAcosReal(PetscMin(PetscMax(t.c, -1.0), 1.0));
@@ -118,6 +125,8 @@ static PetscErrorCode Setup(FNTerm term)
   term->npe        = 3;
   term->n_elements = term->net->n_bends;
   term->element    = term->net->bend;
+  term->broken       = term->net->bend_broken;
+  term->broken_group = 1;
   PetscFunctionReturn(0);
 }
 

@@ -27,6 +27,8 @@ static PetscErrorCode Setup(FNTerm term)
   term->npe            = 2;
   term->n_elements     = FN_LINK_SPRINGS * term->net->n_links;
   term->element        = term->net->link_spring;
+  term->broken         = term->net->link_broken;
+  term->broken_group   = FN_LINK_SPRINGS;
   PetscFunctionReturn(0);
 }
 

@@ -12,6 +12,7 @@ PetscErrorCode FNPairTermEnergy(FNTerm term, const PetscReal *x, PetscReal *ener
     const PetscInt p = term->element[2 * e], q = term->element[2 * e + 1];
     PetscReal      d[3], r, phi, dphi, d2phi;
 
+    if (FNTermElementBroken(term, e)) continue;
     PetscCall(FNSeparation(x, p, q, d, &r));
     pair->potential(pair, e, r, &phi, &dphi, &d2phi);
     sum += phi;
@@ -30,6 +31,7 @@ PetscErrorCode FNPairTermHessian(FNTerm term, const PetscReal *x, const FNHessia
   for (PetscInt e = 0; e < term->n_elements; e++) {
     PetscReal d[3], r, phi, dphi, d2phi;
 
+    if (FNTermElementBroken(term, e)) continue;
     PetscCall(FNSeparation(x, term->element[2 * e], term->element[2 * e + 1], d, &r));
     pair->potential(pair, e, r, &phi, &dphi, &d2phi);
     FNPairLocalHessian(d, r, dphi, d2phi, target->convex, local);
@@ -47,6 +49,11 @@ PetscErrorCode FNPairTermElementState(FNTerm term, const PetscReal *x, PetscReal
     const PetscReal ref = pair->reference ? pair->reference[e] : pair->reference_all;
     PetscReal       d[3], r, phi, dphi, d2phi;
 
+    if (FNTermElementBroken(term, e)) {
+      if (energy) energy[e] = 0;
+      if (strain) strain[e] = 0;
+      continue;
+    }
     PetscCall(FNSeparation(x, term->element[2 * e], term->element[2 * e + 1], d, &r));
     pair->potential(pair, e, r, &phi, &dphi, &d2phi);
     if (energy) energy[e] = phi;

@@ -31,6 +31,8 @@ static PetscErrorCode Setup(FNTerm term)
   term->npe         = 2;
   term->n_elements  = term->net->n_segments;
   term->element     = term->net->segment;
+  term->broken       = term->net->segment_broken;
+  term->broken_group = 1;
   PetscFunctionReturn(0);
 }
 

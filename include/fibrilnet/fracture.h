@@ -1,0 +1,40 @@
+/* Fracture: cross-links and fibril segments break when their strain passes
+   a threshold. Breaking is a pass between converged solves, never part of an
+   energy evaluation: it marks elements broken in the network (the energy
+   terms then skip them) and records every break and avalanche. */
+#pragma once
+#include <petsc.h>
+#include "fibrilnet/energy.h"
+
+typedef enum { FN_BREAK_ALL, FN_BREAK_WEAKEST } FNBreakRule;
+extern const char *const FNBreakRules[];
+typedef enum { FN_DISORDER_NONE, FN_DISORDER_WEIBULL, FN_DISORDER_UNIFORM } FNDisorder;
+extern const char *const FNDisorders[];
+typedef enum { FN_LINK_STRAIN_SPRING, FN_LINK_STRAIN_MEAN } FNLinkStrainMeasure;
+extern const char *const FNLinkStrainMeasures[];
+typedef enum { FN_KIND_LINK, FN_KIND_SEGMENT } FNElementKind;
+
+typedef struct _p_FNFracture *FNFracture;
+
+/* Reads -break_* options; *fracture is NULL when breaking is off (neither
+   -break_link_strain nor -break_fibril_strain given). Thresholds are drawn
+   here, from -seed, so the same seed gives the same thresholds. */
+PetscErrorCode FNFractureCreate(FNNetwork net, FNFracture *fracture);
+PetscErrorCode FNFractureDestroy(FNFracture *fracture);
+/* Replaces the thresholds of one kind (one per link or per segment), e.g.
+   measured ones; that kind then breaks even if its option was not given. */
+PetscErrorCode FNFractureSetThresholds(FNFracture fracture, FNElementKind kind, const PetscReal threshold[]);
+/* The largest strain / threshold over the intact elements at x (a value
+   >= 1 means something is due to break), and the element attaining it. */
+PetscErrorCode FNFractureCriticalRatio(FNFracture fracture, const PetscReal *x, PetscReal *ratio, FNElementKind *kind, PetscInt *element);
+/* Breaks what is over threshold at x by the rule (all at once, or only the
+   most overstretched), recording strain and stress; *n_broken how many. */
+PetscErrorCode FNFractureBreak(FNFracture fracture, const PetscReal *x, PetscReal strain, PetscReal stress, PetscInt *n_broken);
+/* An avalanche: the breaks at one strain until nothing is over threshold. */
+PetscErrorCode FNFractureRecordAvalanche(FNFracture fracture, PetscReal strain, PetscReal stress_before, PetscReal stress_after, PetscInt n_broken);
+PetscErrorCode FNFractureGetCounts(FNFracture fracture, PetscInt *links, PetscInt *segments);
+/* The run's options that steer the ramp: the break-location tolerance on the
+   critical ratio (0: no location) and the failure threshold on the stress. */
+PetscErrorCode FNFractureGetControl(FNFracture fracture, PetscReal *locate_rtol, PetscReal *failure_fraction);
+/* DIR/breaks.csv (every break) and DIR/avalanches.csv. */
+PetscErrorCode FNFractureWrite(FNFracture fracture, const char dir[]);

@@ -1,0 +1,351 @@
+/* Breaking of cross-links and fibril segments between converged solves.
+   Each element has a strain threshold, uniform or drawn from a distribution;
+   a link's strain is its most stretched spring's (or the mean of its four),
+   a segment's is its own. A broken link goes as a whole; a broken segment
+   takes the bending terms at its two end nodes with it. Only tension breaks. */
+#include "fibrilnet.h"
+#include "fibrilnet/fracture.h"
+
+const char *const FNBreakRules[]         = {"all", "weakest", "FNBreakRule", "FN_BREAK_", NULL};
+const char *const FNDisorders[]          = {"none", "weibull", "uniform", "FNDisorder", "FN_DISORDER_", NULL};
+const char *const FNLinkStrainMeasures[] = {"spring", "mean", "FNLinkStrainMeasure", "FN_LINK_STRAIN_", NULL};
+static const char *const kind_name[]     = {"link", "segment"};
+
+typedef struct {
+  FNElementKind kind;
+  PetscInt      element, avalanche;
+  PetscReal     element_strain, threshold, strain, stress;
+} Break;
+
+typedef struct {
+  PetscReal strain, stress_before, stress_after;
+  PetscInt  n_broken;
+} Avalanche;
+
+struct _p_FNFracture {
+  FNNetwork           net;
+  FNBreakRule         rule;
+  FNLinkStrainMeasure link_measure;
+  PetscReal           locate_rtol, failure_fraction;
+  PetscReal          *link_threshold, *segment_threshold; /* NULL: that kind never breaks */
+  PetscInt           *bend_at_node;                       /* bend whose middle is the node, or -1 */
+  Break              *breaks;
+  PetscInt            n_breaks, max_breaks;
+  Avalanche          *avalanches;
+  PetscInt            n_avalanches, max_avalanches;
+  PetscInt            broken_links, broken_segments;
+};
+
+/* n thresholds around scale: all equal, Weibull (scale λ = scale, shape k)
+   or uniform in scale (1 ± w). */
+static PetscErrorCode DrawThresholds(PetscRandom rng, FNDisorder disorder, PetscReal scale, PetscReal shape, PetscReal width, PetscInt n, PetscReal **threshold)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscMalloc1(PetscMax(n, 1), threshold));
+  for (PetscInt i = 0; i < n; i++) {
+    PetscReal u = 0.5;
+    if (disorder != FN_DISORDER_NONE) PetscCall(PetscRandomGetValueReal(rng, &u));
+    switch (disorder) {
+    case FN_DISORDER_NONE:
+      (*threshold)[i] = scale;
+      break;
+    case FN_DISORDER_WEIBULL:
+      (*threshold)[i] = scale * PetscPowReal(-PetscLogReal(1 - u), 1 / shape); /* u in [0, 1): 1 - u > 0 */
+      break;
+    case FN_DISORDER_UNIFORM:
+      (*threshold)[i] = scale * (1 + width * (2 * u - 1));
+      break;
+    }
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNFractureCreate(FNNetwork net, FNFracture *fracture_out)
+{
+  FNFracture  f;
+  PetscReal   link_strain = -1, fibril_strain = -1, shape = 4, width = 0.5;
+  PetscBool   link_given, fibril_given, locate = PETSC_TRUE;
+  FNDisorder  disorder = FN_DISORDER_NONE;
+  PetscInt    seed     = 1;
+  PetscRandom rng;
+
+  PetscFunctionBeginUser;
+  *fracture_out = NULL;
+  PetscCall(PetscNew(&f));
+  f->net              = net;
+  f->rule             = FN_BREAK_ALL;
+  f->link_measure     = FN_LINK_STRAIN_SPRING;
+  f->locate_rtol      = 1e-3;
+  f->failure_fraction = 0.1;
+  PetscOptionsBegin(PETSC_COMM_WORLD, NULL, "Fracture (breaking is off unless a threshold is given)", NULL);
+  PetscCall(PetscOptionsReal("-break_link_strain", "Strain at which a cross-link breaks (the scale of the distribution with disorder)", NULL, link_strain, &link_strain, &link_given));
+  PetscCall(PetscOptionsReal("-break_fibril_strain", "Strain at which a fibril segment breaks (the scale of the distribution with disorder)", NULL, fibril_strain, &fibril_strain, &fibril_given));
+  PetscCall(PetscOptionsEnum("-break_link_measure", "A link's strain: its most stretched spring's, or the mean of its four springs'", NULL, FNLinkStrainMeasures, (PetscEnum)f->link_measure, (PetscEnum *)&f->link_measure, NULL));
+  PetscCall(PetscOptionsEnum("-break_rule", "Break everything over threshold at once, or the most overstretched element first with a re-solve after each", NULL, FNBreakRules, (PetscEnum)f->rule, (PetscEnum *)&f->rule, NULL));
+  PetscCall(PetscOptionsEnum("-break_disorder", "Thresholds per element: all equal, Weibull (scale = the threshold option), or uniform", NULL, FNDisorders, (PetscEnum)disorder, (PetscEnum *)&disorder, NULL));
+  PetscCall(PetscOptionsReal("-break_weibull_shape", "Shape k of the Weibull thresholds", NULL, shape, &shape, NULL));
+  PetscCall(PetscOptionsReal("-break_uniform_width", "Uniform thresholds lie in threshold * (1 +- width)", NULL, width, &width, NULL));
+  PetscCall(PetscOptionsBool("-break_locate", "Shorten an increment that overshoots a first break so it lands on the threshold", NULL, locate, &locate, NULL));
+  PetscCall(PetscOptionsReal("-break_locate_rtol", "A located break lands with the critical strain / threshold in [1, 1 + rtol]", NULL, f->locate_rtol, &f->locate_rtol, NULL));
+  PetscCall(PetscOptionsReal("-failure_stress_fraction", "The sample has failed when the stress falls below this fraction of its peak", NULL, f->failure_fraction, &f->failure_fraction, NULL));
+  PetscCall(PetscOptionsInt("-seed", "Seed of every random choice", NULL, seed, &seed, NULL));
+  PetscOptionsEnd();
+  if (!link_given && !fibril_given) {
+    PetscCall(PetscFree(f));
+    PetscFunctionReturn(0);
+  }
+  PetscCheck(!link_given || (link_strain >= 0 && !PetscIsInfOrNanReal(link_strain)), PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-break_link_strain %g: expected a strain >= 0", (double)link_strain);
+  PetscCheck(!fibril_given || (fibril_strain >= 0 && !PetscIsInfOrNanReal(fibril_strain)), PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-break_fibril_strain %g: expected a strain >= 0", (double)fibril_strain);
+  PetscCheck(shape > 0 && !PetscIsInfOrNanReal(shape), PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-break_weibull_shape %g: expected a positive shape", (double)shape);
+  PetscCheck(width >= 0 && width <= 1, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-break_uniform_width %g: expected a width in [0, 1]", (double)width);
+  PetscCheck(f->locate_rtol > 0 && f->locate_rtol < 1, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-break_locate_rtol %g: expected a number in (0, 1)", (double)f->locate_rtol);
+  PetscCheck(f->failure_fraction >= 0 && f->failure_fraction < 1, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-failure_stress_fraction %g: expected a fraction in [0, 1)", (double)f->failure_fraction);
+  if (!locate) f->locate_rtol = 0;
+
+  /* Thresholds come from their own stream, so they do not depend on how
+     many draws generation made: links first, then segments. */
+  PetscCall(PetscRandomCreate(PETSC_COMM_SELF, &rng));
+  PetscCall(PetscRandomSetType(rng, PETSCRAND48));
+  PetscCall(PetscRandomSetSeed(rng, (unsigned long)seed + 1000003UL));
+  PetscCall(PetscRandomSeed(rng));
+  if (link_given) PetscCall(DrawThresholds(rng, disorder, link_strain, shape, width, net->n_links, &f->link_threshold));
+  if (fibril_given) PetscCall(DrawThresholds(rng, disorder, fibril_strain, shape, width, net->n_segments, &f->segment_threshold));
+  PetscCall(PetscRandomDestroy(&rng));
+
+  PetscCall(PetscMalloc1(PetscMax(net->n_nodes, 1), &f->bend_at_node));
+  for (PetscInt n = 0; n < net->n_nodes; n++) f->bend_at_node[n] = -1;
+  for (PetscInt b = 0; b < net->n_bends; b++) f->bend_at_node[net->bend[3 * b + 1]] = b;
+  *fracture_out = f;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNFractureDestroy(FNFracture *f)
+{
+  PetscFunctionBeginUser;
+  if (!*f) PetscFunctionReturn(0);
+  PetscCall(PetscFree((*f)->link_threshold));
+  PetscCall(PetscFree((*f)->segment_threshold));
+  PetscCall(PetscFree((*f)->bend_at_node));
+  PetscCall(PetscFree((*f)->breaks));
+  PetscCall(PetscFree((*f)->avalanches));
+  PetscCall(PetscFree(*f));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNFractureSetThresholds(FNFracture f, FNElementKind kind, const PetscReal threshold[])
+{
+  const PetscInt n     = kind == FN_KIND_LINK ? f->net->n_links : f->net->n_segments;
+  PetscReal    **table = kind == FN_KIND_LINK ? &f->link_threshold : &f->segment_threshold;
+
+  PetscFunctionBeginUser;
+  for (PetscInt i = 0; i < n; i++) PetscCheck(threshold[i] >= 0 && !PetscIsInfOrNanReal(threshold[i]), PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "Threshold %g of %s %" PetscInt_FMT ": expected a strain >= 0", (double)threshold[i], kind_name[kind], i);
+  if (!*table) PetscCall(PetscMalloc1(PetscMax(n, 1), table));
+  PetscCall(PetscArraycpy(*table, threshold, n));
+  PetscFunctionReturn(0);
+}
+
+static PetscReal Distance(const PetscReal *x, PetscInt p, PetscInt q)
+{
+  return PetscSqrtReal(PetscSqr(x[3 * q] - x[3 * p]) + PetscSqr(x[3 * q + 1] - x[3 * p + 1]) + PetscSqr(x[3 * q + 2] - x[3 * p + 2]));
+}
+
+static PetscReal LinkStrain(FNFracture f, const PetscReal *x, PetscInt l)
+{
+  const FNNetwork net  = f->net;
+  PetscReal       most = PETSC_MIN_REAL, sum = 0;
+
+  for (PetscInt s = 0; s < FN_LINK_SPRINGS; s++) {
+    const PetscInt  k      = FN_LINK_SPRINGS * l + s;
+    const PetscReal strain = Distance(x, net->link_spring[2 * k], net->link_spring[2 * k + 1]) / net->link_rest[k] - 1;
+    most                   = PetscMax(most, strain);
+    sum += strain;
+  }
+  return f->link_measure == FN_LINK_STRAIN_SPRING ? most : sum / FN_LINK_SPRINGS;
+}
+
+static PetscReal SegmentStrain(FNFracture f, const PetscReal *x, PetscInt s)
+{
+  const FNNetwork net = f->net;
+  return Distance(x, net->segment[2 * s], net->segment[2 * s + 1]) / net->segment_rest[s] - 1;
+}
+
+/* strain / threshold; a zero threshold breaks under any tension. */
+static PetscReal Ratio(PetscReal strain, PetscReal threshold)
+{
+  if (threshold > 0) return strain / threshold;
+  return strain > 0 ? PETSC_MAX_REAL : 0;
+}
+
+PetscErrorCode FNFractureCriticalRatio(FNFracture f, const PetscReal *x, PetscReal *ratio, FNElementKind *kind, PetscInt *element)
+{
+  const FNNetwork net  = f->net;
+  PetscReal       most = PETSC_MIN_REAL;
+  FNElementKind   k    = FN_KIND_LINK;
+  PetscInt        e    = -1;
+
+  PetscFunctionBeginUser;
+  if (f->link_threshold)
+    for (PetscInt l = 0; l < net->n_links; l++) {
+      PetscReal r;
+      if (net->link_broken[l]) continue;
+      r = Ratio(LinkStrain(f, x, l), f->link_threshold[l]);
+      if (r > most) {
+        most = r;
+        k    = FN_KIND_LINK;
+        e    = l;
+      }
+    }
+  if (f->segment_threshold)
+    for (PetscInt s = 0; s < net->n_segments; s++) {
+      PetscReal r;
+      if (net->segment_broken[s]) continue;
+      r = Ratio(SegmentStrain(f, x, s), f->segment_threshold[s]);
+      if (r > most) {
+        most = r;
+        k    = FN_KIND_SEGMENT;
+        e    = s;
+      }
+    }
+  *ratio = e >= 0 ? most : 0; /* nothing intact is left to break */
+  if (kind) *kind = k;
+  if (element) *element = e;
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode Record(FNFracture f, FNElementKind kind, PetscInt e, PetscReal element_strain, PetscReal threshold, PetscReal strain, PetscReal stress)
+{
+  const FNNetwork net = f->net;
+
+  PetscFunctionBeginUser;
+  if (f->n_breaks == f->max_breaks) {
+    Break *grown;
+    f->max_breaks = PetscMax(2 * f->max_breaks, 256);
+    PetscCall(PetscMalloc1(f->max_breaks, &grown));
+    PetscCall(PetscArraycpy(grown, f->breaks, f->n_breaks));
+    PetscCall(PetscFree(f->breaks));
+    f->breaks = grown;
+  }
+  f->breaks[f->n_breaks++] = (Break){kind, e, f->n_avalanches, element_strain, threshold, strain, stress};
+  if (kind == FN_KIND_LINK) {
+    net->link_broken[e] = PETSC_TRUE;
+    f->broken_links++;
+  } else {
+    net->segment_broken[e] = PETSC_TRUE;
+    f->broken_segments++;
+    /* The bending terms at both ends used the segment. */
+    for (PetscInt side = 0; side < 2; side++) {
+      const PetscInt b = f->bend_at_node[net->segment[2 * e + side]];
+      if (b >= 0) net->bend_broken[b] = PETSC_TRUE;
+    }
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNFractureBreak(FNFracture f, const PetscReal *x, PetscReal strain, PetscReal stress, PetscInt *n_broken)
+{
+  const FNNetwork net = f->net;
+
+  PetscFunctionBeginUser;
+  *n_broken = 0;
+  if (f->rule == FN_BREAK_WEAKEST) {
+    PetscReal     ratio;
+    FNElementKind kind;
+    PetscInt      e;
+    PetscCall(FNFractureCriticalRatio(f, x, &ratio, &kind, &e));
+    if (ratio >= 1) {
+      const PetscReal s = kind == FN_KIND_LINK ? LinkStrain(f, x, e) : SegmentStrain(f, x, e);
+      PetscCall(Record(f, kind, e, s, kind == FN_KIND_LINK ? f->link_threshold[e] : f->segment_threshold[e], strain, stress));
+      *n_broken = 1;
+    }
+    PetscFunctionReturn(0);
+  }
+  /* All at once: decide every element at the same state x, then remove. */
+  if (f->link_threshold)
+    for (PetscInt l = 0; l < net->n_links; l++) {
+      PetscReal s;
+      if (net->link_broken[l]) continue;
+      s = LinkStrain(f, x, l);
+      if (Ratio(s, f->link_threshold[l]) < 1) continue;
+      PetscCall(Record(f, FN_KIND_LINK, l, s, f->link_threshold[l], strain, stress));
+      (*n_broken)++;
+    }
+  if (f->segment_threshold)
+    for (PetscInt e = 0; e < net->n_segments; e++) {
+      PetscReal s;
+      if (net->segment_broken[e]) continue;
+      s = SegmentStrain(f, x, e);
+      if (Ratio(s, f->segment_threshold[e]) < 1) continue;
+      PetscCall(Record(f, FN_KIND_SEGMENT, e, s, f->segment_threshold[e], strain, stress));
+      (*n_broken)++;
+    }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNFractureRecordAvalanche(FNFracture f, PetscReal strain, PetscReal stress_before, PetscReal stress_after, PetscInt n_broken)
+{
+  PetscFunctionBeginUser;
+  if (f->n_avalanches == f->max_avalanches) {
+    Avalanche *grown;
+    f->max_avalanches = PetscMax(2 * f->max_avalanches, 64);
+    PetscCall(PetscMalloc1(f->max_avalanches, &grown));
+    PetscCall(PetscArraycpy(grown, f->avalanches, f->n_avalanches));
+    PetscCall(PetscFree(f->avalanches));
+    f->avalanches = grown;
+  }
+  f->avalanches[f->n_avalanches++] = (Avalanche){strain, stress_before, stress_after, n_broken};
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNFractureGetCounts(FNFracture f, PetscInt *links, PetscInt *segments)
+{
+  PetscFunctionBeginUser;
+  if (links) *links = f->broken_links;
+  if (segments) *segments = f->broken_segments;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNFractureGetControl(FNFracture f, PetscReal *locate_rtol, PetscReal *failure_fraction)
+{
+  PetscFunctionBeginUser;
+  if (locate_rtol) *locate_rtol = f->locate_rtol;
+  if (failure_fraction) *failure_fraction = f->failure_fraction;
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode WriteBreaks(FILE *file, const void *ctx)
+{
+  const struct _p_FNFracture *f = (const struct _p_FNFracture *)ctx;
+
+  PetscFunctionBeginUser;
+  fprintf(file, "avalanche,kind,element,element_strain,threshold,strain,stress\n");
+  for (PetscInt i = 0; i < f->n_breaks; i++) {
+    const Break *b = &f->breaks[i];
+    fprintf(file, "%" PetscInt_FMT ",%s,%" PetscInt_FMT ",%.8g,%.8g,%.10g,%.10g\n", b->avalanche, kind_name[b->kind], b->element, (double)b->element_strain, (double)b->threshold, (double)b->strain, (double)b->stress);
+  }
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode WriteAvalanches(FILE *file, const void *ctx)
+{
+  const struct _p_FNFracture *f = (const struct _p_FNFracture *)ctx;
+
+  PetscFunctionBeginUser;
+  fprintf(file, "avalanche,strain,broken,stress_before,stress_after\n");
+  for (PetscInt i = 0; i < f->n_avalanches; i++) {
+    const Avalanche *a = &f->avalanches[i];
+    fprintf(file, "%" PetscInt_FMT ",%.10g,%" PetscInt_FMT ",%.10g,%.10g\n", i, (double)a->strain, a->n_broken, (double)a->stress_before, (double)a->stress_after);
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNFractureWrite(FNFracture f, const char dir[])
+{
+  char path[PETSC_MAX_PATH_LEN];
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscSNPrintf(path, sizeof(path), "%s/breaks.csv", dir));
+  PetscCall(FNFileWrite(path, WriteBreaks, f));
+  PetscCall(PetscSNPrintf(path, sizeof(path), "%s/avalanches.csv", dir));
+  PetscCall(FNFileWrite(path, WriteAvalanches, f));
+  PetscFunctionReturn(0);
+}
