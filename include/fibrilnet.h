@@ -9,5 +9,6 @@
 #include "fibrilnet/solver.h"
 #include "fibrilnet/fracture.h"
 #include "fibrilnet/observe.h"
+#include "fibrilnet/stats.h"
 #include "fibrilnet/cli.h"
 #include "fibrilnet/util.h"

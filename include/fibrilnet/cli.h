@@ -6,3 +6,5 @@ PetscErrorCode FNCommandGenerate(void);
 PetscErrorCode FNCommandEnergy(void);
 PetscErrorCode FNCommandExport(void);
 PetscErrorCode FNCommandRamp(void);
+PetscErrorCode FNCommandAnalyze(void);
+PetscErrorCode FNCommandEnsemble(void);

@@ -56,6 +56,7 @@ PetscErrorCode FNNetworkSpanningFraction(FNNetwork net, PetscReal *fraction);
 PetscErrorCode FNNetworkReport(FNNetwork net, PetscViewer viewer);
 
 /* Generation from options (-fibrils, -box, -link_dist, -link_prob, -seed, ...). */
+#define FN_DEFAULT_LINK_PROBABILITY 0.5
 PetscErrorCode FNNetworkGenerate(MPI_Comm comm, FNNetwork *net);
 
 /* The network file (README documents the format). */

@@ -2,7 +2,7 @@
 #include "fibrilnet.h"
 
 static const char help[] = "fibrilnet: quasi-static tensile tests of cross-linked collagen fibril networks.\n"
-                           "Usage: fibrilnet <command> [options]; commands: generate, energy, ramp, export.\n"
+                           "Usage: fibrilnet <command> [options]; commands: generate, energy, ramp, ensemble, analyze, export.\n"
                            "Units of every option and file: um (length), uN (force), pJ (energy), N/m (stiffness), MPa (stress).\n"
                            "Run 'fibrilnet <command> -help' for the options of a command.\n";
 
@@ -17,6 +17,8 @@ static const Command commands[] = {
     {"energy", FNCommandEnergy, "print each energy term, the total and the gradient norm of a network (-net)"},
     {"ramp", FNCommandRamp, "quasi-static strain ramp of a network (-net or generated), results in -out DIR"},
     {"export", FNCommandExport, "write a network as LAMMPS data and input scripts (-out DIR)"},
+    {"ensemble", FNCommandEnsemble, "many samples (-samples M, seeds -seed + i) run to failure, with their statistics and plots in -out DIR"},
+    {"analyze", FNCommandAnalyze, "statistics of stress-strain curves (-curves FILE,...): E*, sigma_c, Weibull, regression, plots in -out DIR"},
 };
 
 /* OpenBLAS's own threads busy-wait beside CHOLMOD's many small BLAS calls
@@ -74,7 +76,9 @@ int main(int argc, char **argv)
   for (size_t c = 0; c < PETSC_STATIC_ARRAY_LENGTH(commands); c++)
     if (!strcmp(argv[1], commands[c].name)) command = &commands[c];
   if (!command) {
-    fprintf(stderr, "fibrilnet: unknown command \"%s\"; expected one of generate, energy, ramp, export\n", argv[1]);
+    fprintf(stderr, "fibrilnet: unknown command \"%s\"; expected one of", argv[1]);
+    for (size_t c = 0; c < PETSC_STATIC_ARRAY_LENGTH(commands); c++) fprintf(stderr, "%s %s", c ? "," : "", commands[c].name);
+    fprintf(stderr, "\n");
     return 1;
   }
   /* The command name is not a PETSc option: drop it from argv. */

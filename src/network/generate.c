@@ -39,7 +39,7 @@ static PetscErrorCode GenerateOptionsRead(MPI_Comm comm, GenerateOptions *o)
   PetscCheck(!box_given || n_box == 3, comm, PETSC_ERR_ARG_WRONG, "-box takes three lengths Lx,Ly,Lz, got %" PetscInt_FMT, n_box);
   o->link_distance = 0.3;
   PetscCall(PetscOptionsReal("-link_dist", "Cross-link candidate distance b (um)", NULL, o->link_distance, &o->link_distance, NULL));
-  o->link_probability = 0.5;
+  o->link_probability = FN_DEFAULT_LINK_PROBABILITY;
   PetscCall(PetscOptionsReal("-link_prob", "Probability p that a candidate pair is linked", NULL, o->link_probability, &o->link_probability, NULL));
   o->grip_width = 0.75;
   PetscCall(PetscOptionsReal("-grip_width", "Nodes this close to the y = 0 face are the fixed grip, to the y = Ly face the moving grip (um)", NULL, o->grip_width, &o->grip_width, NULL));

@@ -64,7 +64,7 @@ PetscErrorCode FNFractureCreate(FNNetwork net, FNFracture *fracture_out)
 {
   FNFracture  f;
   PetscReal   link_strain = -1, fibril_strain = -1, shape = 4, width = 0.5;
-  PetscBool   link_given, fibril_given, locate = PETSC_TRUE;
+  PetscBool   link_given, fibril_given, locate = PETSC_TRUE, on = PETSC_TRUE;
   FNDisorder  disorder = FN_DISORDER_NONE;
   PetscInt    seed     = 1;
   PetscRandom rng;
@@ -78,6 +78,7 @@ PetscErrorCode FNFractureCreate(FNNetwork net, FNFracture *fracture_out)
   f->locate_rtol      = 1e-3;
   f->failure_fraction = 0.1;
   PetscOptionsBegin(PETSC_COMM_WORLD, NULL, "Fracture (breaking is off unless a threshold is given)", NULL);
+  PetscCall(PetscOptionsBool("-fracture", "Break elements over their thresholds (false: ignore the -break_* thresholds, e.g. those of an options file)", NULL, on, &on, NULL));
   PetscCall(PetscOptionsReal("-break_link_strain", "Strain at which a cross-link breaks (the scale of the distribution with disorder)", NULL, link_strain, &link_strain, &link_given));
   PetscCall(PetscOptionsReal("-break_fibril_strain", "Strain at which a fibril segment breaks (the scale of the distribution with disorder)", NULL, fibril_strain, &fibril_strain, &fibril_given));
   PetscCall(PetscOptionsEnum("-break_link_measure", "A link's strain: its most stretched spring's, or the mean of its four springs'", NULL, FNLinkStrainMeasures, (PetscEnum)f->link_measure, (PetscEnum *)&f->link_measure, NULL));
@@ -90,7 +91,7 @@ PetscErrorCode FNFractureCreate(FNNetwork net, FNFracture *fracture_out)
   PetscCall(PetscOptionsReal("-failure_stress_fraction", "The sample has failed when the stress falls below this fraction of its peak", NULL, f->failure_fraction, &f->failure_fraction, NULL));
   PetscCall(PetscOptionsInt("-seed", "Seed of every random choice", NULL, seed, &seed, NULL));
   PetscOptionsEnd();
-  if (!link_given && !fibril_given) {
+  if (!on || (!link_given && !fibril_given)) {
     PetscCall(PetscFree(f));
     PetscFunctionReturn(0);
   }

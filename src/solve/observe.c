@@ -97,9 +97,13 @@ static PetscErrorCode EnergyPartitionCompute(FNEnergy energy, const PetscReal *x
     }
   }
   if (link) {
-    for (PetscInt l = 0; l < net->n_links; l++)
-      for (PetscInt k = 0; k < FN_LINK_SPRINGS; k++) p->link[l] += link[FN_LINK_SPRINGS * l + k];
-    for (PetscInt l = 0; l < net->n_links; l++) p->link_total += p->link[l];
+    /* Intact links only: broken ones are no longer part of the distribution. */
+    p->n_links = 0;
+    for (PetscInt l = 0; l < net->n_links; l++) {
+      if (net->link_broken[l]) continue;
+      for (PetscInt k = 0; k < FN_LINK_SPRINGS; k++) p->link[p->n_links] += link[FN_LINK_SPRINGS * l + k];
+      p->link_total += p->link[p->n_links++];
+    }
   }
   PetscCall(PetscFree(stretch));
   PetscCall(PetscFree(bend));
@@ -213,10 +217,12 @@ PetscErrorCode FNObserve(FNEnergy energy, const PetscReal *x, PetscReal strain, 
   angles.width      = options.angle_bin;
   angles.n_bins     = (PetscInt)PetscCeilReal(90 / options.angle_bin - 1e-9);
   angles.n_bins     = PetscMax(angles.n_bins, 1);
-  angles.n_segments = net->n_segments;
+  angles.n_segments = 0;
   PetscCall(PetscCalloc1(angles.n_bins, &angles.count));
   for (PetscInt s = 0; s < net->n_segments; s++) {
     PetscReal theta = 0;
+    if (net->segment_broken[s]) continue;
+    angles.n_segments++;
     PetscCall(SegmentAngle(x, net->segment[2 * s], net->segment[2 * s + 1], &theta));
     angles.count[PetscMin((PetscInt)PetscFloorReal(theta / options.angle_bin), angles.n_bins - 1)]++;
   }

@@ -1,0 +1,59 @@
+#!/usr/bin/env bash
+# fibrilnet ramp with breaking, end to end: the run ends at failure with its
+# strength, the break and avalanche files, the broken snapshot, the extra
+# curve columns; bad breaking options are rejected with one line. Then
+# fibrilnet ensemble: statistics of a few samples, the same after a kill and
+# a resume, and the same on 2 MPI ranks. Output: "ok NAME" / "not ok NAME: why".
+set -u
+cd "$(dirname "$0")/../.." || exit 2
+bin=${FIBRILNET:-bin/fibrilnet}
+tmp=$(mktemp -d) || exit 2
+trap 'kill $pid 2> /dev/null; rm -rf "$tmp"' EXIT
+pid=""
+scene="-fibrils 40 -nodes_per_fibril 11 -box 1.2,2.4,1.2 -grip_width 0.3"
+breaking="-strain_max 0.4 -strain_step 0.04 -break_link_strain 0.1 -break_disorder uniform -failure_stress_fraction 0.7"
+
+# shellcheck disable=SC2086
+if "$bin" ramp $scene $breaking -out "$tmp/ramp" > "$tmp/log" 2> "$tmp/err"; then echo "ok fracture_ramp_runs"; else echo "not ok fracture_ramp_runs: $(head -c 300 "$tmp/err")"; fi
+if grep -q "^failed: strength sigma_c [0-9.]* MPa at strain" "$tmp/log" && grep -q "ramp completed: the sample failed" "$tmp/log"; then echo "ok fracture_reports_failure_and_strength"; else echo "not ok fracture_reports_failure_and_strength: $(tail -2 "$tmp/log")"; fi
+if head -1 "$tmp/ramp/curve.csv" | grep -q ',broken_links,broken_segments$'; then echo "ok fracture_curve_has_broken_columns"; else echo "not ok fracture_curve_has_broken_columns: $(head -1 "$tmp/ramp/curve.csv")"; fi
+breaks=$(($(wc -l < "$tmp/ramp/breaks.csv") - 1))
+summary_breaks=$(awk -F, 'NR == 2 {print $5 + $6}' "$tmp/ramp/fracture.csv")
+if [ "$breaks" -gt 0 ] && [ "$breaks" -eq "$summary_breaks" ]; then echo "ok fracture_breaks_file_lists_every_break"; else echo "not ok fracture_breaks_file_lists_every_break: $breaks rows, summary says $summary_breaks"; fi
+if awk -F, 'NR > 1 {n += $3} END {exit !(n > 0)}' "$tmp/ramp/avalanches.csv" && [ "$(awk -F, 'NR > 1 {n += $3} END {print n}' "$tmp/ramp/avalanches.csv")" -eq "$breaks" ]; then echo "ok fracture_avalanches_add_up"; else echo "not ok fracture_avalanches_add_up"; fi
+lines=$(awk '/^LINES/ {print $2}' "$tmp/ramp/broken.vtk")
+if [ -n "$lines" ] && ! grep -qi nan "$tmp/ramp/broken.vtk" && ! grep -qi 'nan\|inf' "$tmp/ramp/curve.csv"; then echo "ok fracture_broken_snapshot_and_no_nan"; else echo "not ok fracture_broken_snapshot_and_no_nan: LINES $lines"; fi
+for case in "-break_link_strain -0.1|-break_link_strain" "-break_link_strain 0.1 -break_disorder gauss|-break_disorder" "-break_link_strain 0.1 -break_weibull_shape 0|-break_weibull_shape" "-break_fibril_strain 0.1 -failure_stress_fraction 1|-failure_stress_fraction"; do
+  opt=${case%%|*} want=${case#*|}
+  # shellcheck disable=SC2086
+  if "$bin" ramp $scene -out "$tmp/bad" $opt > /dev/null 2> "$tmp/err"; then echo "not ok fracture_bad_option $opt: accepted"
+  elif [ "$(wc -l < "$tmp/err")" -eq 1 ] && grep -q -- "$want" "$tmp/err"; then echo "ok fracture_bad_option $opt"
+  else echo "not ok fracture_bad_option $opt: $(head -c 300 "$tmp/err" | tr '\n' '|')"; fi
+done
+
+# Ensembles: straight through, killed and resumed, on 2 ranks.
+ensemble="ensemble -samples 2 $scene $breaking -stats_strain_bin 0.005 -stats_bootstrap 99 -stats_plots false"
+# shellcheck disable=SC2086
+if "$bin" $ensemble -out "$tmp/e1" > "$tmp/e1.log" 2> "$tmp/err"; then echo "ok ensemble_runs"; else echo "not ok ensemble_runs: $(head -c 300 "$tmp/err")"; fi
+for f in sample_0000/curve.csv sample_0000/result.csv sample_0001/result.csv stats/summary.csv stats/samples.csv; do
+  if [ -s "$tmp/e1/$f" ]; then echo "ok ensemble_writes_$f"; else echo "not ok ensemble_writes_$f: missing"; fi
+done
+# shellcheck disable=SC2086
+"$bin" $ensemble -out "$tmp/e2" > /dev/null 2>&1 &
+pid=$!
+for _ in $(seq 600); do [ -s "$tmp/e2/sample_0000/result.csv" ] && break; sleep 0.1; done
+kill -9 "$pid" 2> /dev/null
+wait "$pid" 2> /dev/null
+pid=""
+# shellcheck disable=SC2086
+"$bin" $ensemble -out "$tmp/e2" > "$tmp/e2.log" 2>&1
+if grep -q "done before: skipped" "$tmp/e2.log" && cmp -s "$tmp/e1/stats/summary.csv" "$tmp/e2/stats/summary.csv" && cmp -s "$tmp/e1/stats/samples.csv" "$tmp/e2/stats/samples.csv"; then echo "ok ensemble_resumed_gives_same_statistics"
+else echo "not ok ensemble_resumed_gives_same_statistics: $(grep -c skipped "$tmp/e2.log") skipped; $(diff "$tmp/e1/stats/summary.csv" "$tmp/e2/stats/summary.csv" | head -4 | tr '\n' '|')"; fi
+if command -v mpirun > /dev/null; then
+  # shellcheck disable=SC2086
+  if OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun -n 2 --oversubscribe "$bin" $ensemble -out "$tmp/e3" > "$tmp/e3.log" 2>&1 && cmp -s "$tmp/e1/stats/summary.csv" "$tmp/e3/stats/summary.csv"; then echo "ok ensemble_two_ranks_give_same_statistics"
+  else echo "not ok ensemble_two_ranks_give_same_statistics: $(tail -3 "$tmp/e3.log" | tr '\n' '|')"; fi
+fi
+# shellcheck disable=SC2086
+if "$bin" ensemble $scene -out "$tmp/bad" > /dev/null 2> "$tmp/err"; then echo "not ok ensemble_needs_samples: accepted"
+elif [ "$(wc -l < "$tmp/err")" -eq 1 ] && grep -q -- "-samples" "$tmp/err"; then echo "ok ensemble_needs_samples"; else echo "not ok ensemble_needs_samples: $(head -c 300 "$tmp/err")"; fi
