@@ -51,7 +51,7 @@ grep -E "^(box|grips)" "$tmp/generate.log" || true
 
 echo "fibrilnet ramp to $smax in steps of $sstep ..."
 ramp_rc=0
-bin/fibrilnet ramp "${opts[@]}" -net "$tmp/net.txt" -strain_max "$smax" -strain_step "$sstep" \
+bin/fibrilnet ramp "${opts[@]}" -fracture false -net "$tmp/net.txt" -strain_max "$smax" -strain_step "$sstep" \
     -strain_step_max "$sstep" -out "$tmp/fn" > "$tmp/ramp.log" 2>&1 || ramp_rc=$?
 grep -E "ramp (completed|stopped)|^fibrilnet:" "$tmp/ramp.log" | grep -v warning || true
 [ -f "$tmp/fn/curve.csv" ] || { cat "$tmp/ramp.log" >&2; exit 1; }
