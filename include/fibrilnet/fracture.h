@@ -27,9 +27,12 @@ PetscErrorCode FNFractureSetThresholds(FNFracture fracture, FNElementKind kind, 
 /* The largest strain / threshold over the intact elements at x (a value
    >= 1 means something is due to break), and the element attaining it. */
 PetscErrorCode FNFractureCriticalRatio(FNFracture fracture, const PetscReal *x, PetscReal *ratio, FNElementKind *kind, PetscInt *element);
-/* Breaks what is over threshold at x by the rule (all at once, or only the
-   most overstretched), recording strain and stress; *n_broken how many. */
-PetscErrorCode FNFractureBreak(FNFracture fracture, const PetscReal *x, PetscReal strain, PetscReal stress, PetscInt *n_broken);
+/* Breaks what is over threshold at x, the most overstretched first: all of
+   it, at most max_count, or one under the weakest-first rule; records the
+   network strain and stress; *n_broken how many. */
+PetscErrorCode FNFractureBreak(FNFracture fracture, const PetscReal *x, PetscReal strain, PetscReal stress, PetscInt max_count, PetscInt *n_broken);
+/* Mends the last n breaks (a batch whose re-solve failed, to be retried smaller). */
+PetscErrorCode FNFractureUndo(FNFracture fracture, PetscInt n);
 /* An avalanche: the breaks at one strain until nothing is over threshold. */
 PetscErrorCode FNFractureRecordAvalanche(FNFracture fracture, PetscReal strain, PetscReal stress_before, PetscReal stress_after, PetscInt n_broken);
 PetscErrorCode FNFractureGetCounts(FNFracture fracture, PetscInt *links, PetscInt *segments);

@@ -29,6 +29,7 @@ struct _p_FNFracture {
   PetscReal           locate_rtol, failure_fraction;
   PetscReal          *link_threshold, *segment_threshold; /* NULL: that kind never breaks */
   PetscInt           *bend_at_node;                       /* bend whose middle is the node, or -1 */
+  PetscInt           *broken_at_node;                     /* broken segments ending at the node */
   Break              *breaks;
   PetscInt            n_breaks, max_breaks;
   Avalanche          *avalanches;
@@ -114,6 +115,7 @@ PetscErrorCode FNFractureCreate(FNNetwork net, FNFracture *fracture_out)
   PetscCall(PetscRandomDestroy(&rng));
 
   PetscCall(PetscMalloc1(PetscMax(net->n_nodes, 1), &f->bend_at_node));
+  PetscCall(PetscCalloc1(PetscMax(net->n_nodes, 1), &f->broken_at_node));
   for (PetscInt n = 0; n < net->n_nodes; n++) f->bend_at_node[n] = -1;
   for (PetscInt b = 0; b < net->n_bends; b++) f->bend_at_node[net->bend[3 * b + 1]] = b;
   *fracture_out = f;
@@ -127,6 +129,7 @@ PetscErrorCode FNFractureDestroy(FNFracture *f)
   PetscCall(PetscFree((*f)->link_threshold));
   PetscCall(PetscFree((*f)->segment_threshold));
   PetscCall(PetscFree((*f)->bend_at_node));
+  PetscCall(PetscFree((*f)->broken_at_node));
   PetscCall(PetscFree((*f)->breaks));
   PetscCall(PetscFree((*f)->avalanches));
   PetscCall(PetscFree(*f));
@@ -235,50 +238,110 @@ static PetscErrorCode Record(FNFracture f, FNElementKind kind, PetscInt e, Petsc
     f->broken_segments++;
     /* The bending terms at both ends used the segment. */
     for (PetscInt side = 0; side < 2; side++) {
-      const PetscInt b = f->bend_at_node[net->segment[2 * e + side]];
+      const PetscInt node = net->segment[2 * e + side], b = f->bend_at_node[node];
+      f->broken_at_node[node]++;
       if (b >= 0) net->bend_broken[b] = PETSC_TRUE;
     }
   }
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode FNFractureBreak(FNFracture f, const PetscReal *x, PetscReal strain, PetscReal stress, PetscInt *n_broken)
+/* Elements over threshold at x, most overstretched first (ties by kind and
+   index, so the order is deterministic): kinds[] and elements[] get them,
+   *n how many; arrays of capacity n_links + n_segments, allocated here. */
+static PetscErrorCode OverThreshold(FNFracture f, const PetscReal *x, PetscInt *n, FNElementKind **kinds, PetscInt **elements)
+{
+  const FNNetwork net = f->net;
+  PetscReal      *key;
+  PetscInt       *order, *code, m = 0;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMalloc3(net->n_links + net->n_segments + 1, &key, net->n_links + net->n_segments + 1, &order, net->n_links + net->n_segments + 1, &code));
+  if (f->link_threshold)
+    for (PetscInt l = 0; l < net->n_links; l++) {
+      PetscReal r;
+      if (net->link_broken[l]) continue;
+      r = Ratio(LinkStrain(f, x, l), f->link_threshold[l]);
+      if (r < 1) continue;
+      key[m]   = -r;
+      code[m]  = l;
+      order[m] = m;
+      m++;
+    }
+  if (f->segment_threshold)
+    for (PetscInt e = 0; e < net->n_segments; e++) {
+      PetscReal r;
+      if (net->segment_broken[e]) continue;
+      r = Ratio(SegmentStrain(f, x, e), f->segment_threshold[e]);
+      if (r < 1) continue;
+      key[m]   = -r;
+      code[m]  = net->n_links + e;
+      order[m] = m;
+      m++;
+    }
+  PetscCall(PetscSortRealWithArrayInt(m, key, order));
+  /* Equal ratios: by code (links, then segments, by index). */
+  for (PetscInt i = 0; i < m;) {
+    PetscInt j = i + 1;
+    while (j < m && key[j] == key[i]) j++;
+    for (PetscInt a = i + 1; a < j; a++)
+      for (PetscInt b = a; b > i && code[order[b]] < code[order[b - 1]]; b--) {
+        const PetscInt t = order[b];
+        order[b]         = order[b - 1];
+        order[b - 1]     = t;
+      }
+    i = j;
+  }
+  PetscCall(PetscMalloc2(PetscMax(m, 1), kinds, PetscMax(m, 1), elements));
+  for (PetscInt i = 0; i < m; i++) {
+    const PetscInt c = code[order[i]];
+    (*kinds)[i]      = c < net->n_links ? FN_KIND_LINK : FN_KIND_SEGMENT;
+    (*elements)[i]   = c < net->n_links ? c : c - net->n_links;
+  }
+  *n = m;
+  PetscCall(PetscFree3(key, order, code));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNFractureBreak(FNFracture f, const PetscReal *x, PetscReal strain, PetscReal stress, PetscInt max_count, PetscInt *n_broken)
+{
+  FNElementKind *kinds    = NULL;
+  PetscInt      *elements = NULL, n = 0;
+
+  PetscFunctionBeginUser;
+  /* Every element is judged at the same state x, then removed. */
+  PetscCall(OverThreshold(f, x, &n, &kinds, &elements));
+  if (f->rule == FN_BREAK_WEAKEST) max_count = 1;
+  *n_broken = PetscMin(n, PetscMax(max_count, 1));
+  for (PetscInt i = 0; i < *n_broken; i++) {
+    const PetscInt e = elements[i];
+    if (kinds[i] == FN_KIND_LINK) PetscCall(Record(f, FN_KIND_LINK, e, LinkStrain(f, x, e), f->link_threshold[e], strain, stress));
+    else PetscCall(Record(f, FN_KIND_SEGMENT, e, SegmentStrain(f, x, e), f->segment_threshold[e], strain, stress));
+  }
+  PetscCall(PetscFree2(kinds, elements));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNFractureUndo(FNFracture f, PetscInt n)
 {
   const FNNetwork net = f->net;
 
   PetscFunctionBeginUser;
-  *n_broken = 0;
-  if (f->rule == FN_BREAK_WEAKEST) {
-    PetscReal     ratio;
-    FNElementKind kind;
-    PetscInt      e;
-    PetscCall(FNFractureCriticalRatio(f, x, &ratio, &kind, &e));
-    if (ratio >= 1) {
-      const PetscReal s = kind == FN_KIND_LINK ? LinkStrain(f, x, e) : SegmentStrain(f, x, e);
-      PetscCall(Record(f, kind, e, s, kind == FN_KIND_LINK ? f->link_threshold[e] : f->segment_threshold[e], strain, stress));
-      *n_broken = 1;
+  PetscCheck(n >= 0 && n <= f->n_breaks, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "Cannot undo %" PetscInt_FMT " of %" PetscInt_FMT " breaks", n, f->n_breaks);
+  for (PetscInt i = 0; i < n; i++) {
+    const Break *b = &f->breaks[--f->n_breaks];
+    if (b->kind == FN_KIND_LINK) {
+      net->link_broken[b->element] = PETSC_FALSE;
+      f->broken_links--;
+      continue;
     }
-    PetscFunctionReturn(0);
+    net->segment_broken[b->element] = PETSC_FALSE;
+    f->broken_segments--;
+    for (PetscInt side = 0; side < 2; side++) {
+      const PetscInt node = net->segment[2 * b->element + side], bend = f->bend_at_node[node];
+      if (--f->broken_at_node[node] == 0 && bend >= 0) net->bend_broken[bend] = PETSC_FALSE;
+    }
   }
-  /* All at once: decide every element at the same state x, then remove. */
-  if (f->link_threshold)
-    for (PetscInt l = 0; l < net->n_links; l++) {
-      PetscReal s;
-      if (net->link_broken[l]) continue;
-      s = LinkStrain(f, x, l);
-      if (Ratio(s, f->link_threshold[l]) < 1) continue;
-      PetscCall(Record(f, FN_KIND_LINK, l, s, f->link_threshold[l], strain, stress));
-      (*n_broken)++;
-    }
-  if (f->segment_threshold)
-    for (PetscInt e = 0; e < net->n_segments; e++) {
-      PetscReal s;
-      if (net->segment_broken[e]) continue;
-      s = SegmentStrain(f, x, e);
-      if (Ratio(s, f->segment_threshold[e]) < 1) continue;
-      PetscCall(Record(f, FN_KIND_SEGMENT, e, s, f->segment_threshold[e], strain, stress));
-      (*n_broken)++;
-    }
   PetscFunctionReturn(0);
 }
 

@@ -147,6 +147,64 @@ static PetscErrorCode PostSolve(KSP ksp, Vec b, Vec x, void *ctx)
   PetscFunctionReturn(0);
 }
 
+/* No node moves more than -ramp_max_displacement in one step: along a
+   mechanism (near-zero curvature: a dangling piece, a hinge) the Newton step
+   is huge and the quadratic model meaningless there. Only the nodes over the
+   cap are scaled back, so one mechanism does not throttle the step of the
+   whole network; should that clipped step not be a descent direction, the
+   whole step is scaled instead (*lambda). W is workspace. */
+static PetscErrorCode CapStep(FNRamp ramp, Vec F, Vec Y, Vec W, PetscReal *slope, PetscReal *lambda)
+{
+  PetscReal          largest = 0, clipped_slope = 0;
+  PetscInt           n;
+  const PetscScalar *y, *f;
+  PetscScalar       *w;
+
+  PetscFunctionBeginUser;
+  *lambda = 1;
+  PetscCall(VecGetLocalSize(Y, &n));
+  PetscCall(VecGetArrayRead(Y, &y));
+  for (PetscInt i = 0; i < n; i += 3) largest = PetscMax(largest, PetscSqrtReal(y[i] * y[i] + y[i + 1] * y[i + 1] + y[i + 2] * y[i + 2]));
+  PetscCall(VecRestoreArrayRead(Y, &y));
+  if (largest <= ramp->max_displacement) PetscFunctionReturn(0);
+  PetscCall(VecCopy(Y, W));
+  PetscCall(VecGetArray(W, &w));
+  PetscCall(VecGetArrayRead(F, &f));
+  for (PetscInt i = 0; i < n; i += 3) {
+    const PetscReal length = PetscSqrtReal(w[i] * w[i] + w[i + 1] * w[i + 1] + w[i + 2] * w[i + 2]);
+    if (length > ramp->max_displacement)
+      for (PetscInt k = 0; k < 3; k++) w[i + k] *= ramp->max_displacement / length;
+    for (PetscInt k = 0; k < 3; k++) clipped_slope -= f[i + k] * w[i + k];
+  }
+  PetscCall(VecRestoreArrayRead(F, &f));
+  PetscCall(VecRestoreArray(W, &w));
+  if (clipped_slope < 0) {
+    PetscCall(VecCopy(W, Y));
+    *slope = clipped_slope;
+  } else *lambda = ramp->max_displacement / largest;
+  PetscFunctionReturn(0);
+}
+
+/* Y = P⁻¹F, the preconditioned gradient (descent: P is positive definite),
+   or F itself should round-off spoil that; *slope = -F·Y. */
+static PetscErrorCode GradientDirection(SNES snes, Vec F, PetscReal fnorm, Vec Y, PetscReal *slope)
+{
+  KSP ksp;
+  PC  pc;
+
+  PetscFunctionBeginUser;
+  PetscCall(SNESGetKSP(snes, &ksp));
+  PetscCall(KSPGetPC(ksp, &pc));
+  PetscCall(PCApply(pc, F, Y));
+  PetscCall(VecDot(F, Y, slope));
+  *slope = -*slope;
+  if (!(*slope < 0)) {
+    PetscCall(VecCopy(F, Y));
+    *slope = -fnorm * fnorm;
+  }
+  PetscFunctionReturn(0);
+}
+
 /* Armijo on the energy while its change is resolvable; below round-off the
    step is taken when it reduces the gradient norm. */
 static PetscErrorCode LineSearch(SNESLineSearch ls, void *ctx)
@@ -155,7 +213,7 @@ static PetscErrorCode LineSearch(SNESLineSearch ls, void *ctx)
   SNES      snes;
   Vec       X, F, Y, W, G;
   PetscReal E0, E1, fnorm, gnorm = 0, slope, lambda = 1, noise;
-  PetscBool accepted = PETSC_FALSE, have_gradient = PETSC_FALSE;
+  PetscBool accepted = PETSC_FALSE, have_gradient = PETSC_FALSE, gradient_tried = PETSC_FALSE;
 
   PetscFunctionBeginUser;
   PetscCall(SNESLineSearchGetSNES(ls, &snes));
@@ -163,39 +221,25 @@ static PetscErrorCode LineSearch(SNESLineSearch ls, void *ctx)
   PetscCall(VecNorm(F, NORM_2, &fnorm));
   PetscCall(VecDot(F, Y, &slope));
   slope = -slope; /* dE/dλ along X − λY */
-  if (!(slope < 0)) {
-    /* Not a descent direction (CG stopped early): fall back to the preconditioned gradient. */
-    KSP ksp;
-    PC  pc;
-    PetscCall(SNESGetKSP(snes, &ksp));
-    PetscCall(KSPGetPC(ksp, &pc));
-    PetscCall(PCApply(pc, F, Y));
-    PetscCall(VecDot(F, Y, &slope));
-    slope = -slope;
-    if (!(slope < 0)) {
-      PetscCall(VecCopy(F, Y));
-      slope = -fnorm * fnorm;
-    }
-  }
-  {
-    /* No node moves more than -ramp_max_displacement in one step: along a
-       mechanism (near-zero curvature) the Newton step is huge and the
-       quadratic model meaningless. */
-    PetscReal          largest = 0;
-    PetscInt           n;
-    const PetscScalar *y;
-    PetscCall(VecGetLocalSize(Y, &n));
-    PetscCall(VecGetArrayRead(Y, &y));
-    for (PetscInt i = 0; i < n; i += 3) largest = PetscMax(largest, PetscSqrtReal(y[i] * y[i] + y[i + 1] * y[i + 1] + y[i + 2] * y[i + 2]));
-    PetscCall(VecRestoreArrayRead(Y, &y));
-    if (largest > ramp->max_displacement) lambda = ramp->max_displacement / largest;
-  }
+  /* Not a descent direction (CG stopped early): the preconditioned gradient instead. */
+  if (!(slope < 0)) PetscCall(GradientDirection(snes, F, fnorm, Y, &slope));
+  PetscCall(CapStep(ramp, F, Y, W, &slope, &lambda));
   PetscCall(FormObjective(snes, X, &E0, ramp));
   /* Energy differences below ~1e-10 |E| are round-off (sums of many small
      terms, each with its own cancellation); where the decrease the step
      should bring, -λ slope/2, is below that, the energy cannot judge it. */
   noise = 1e-10 * PetscMax(PetscAbsReal(E0), PETSC_SMALL);
   for (PetscInt k = 0; k < 40 && !accepted; k++, lambda *= 0.5) {
+    if (k == 12 && !gradient_tried) {
+      /* The Newton direction needs a step below 1e-3 of itself: near a
+         saddle or a wall its model is poor there. Take the preconditioned
+         gradient, a descent direction, from a full step instead. */
+      PetscCall(GradientDirection(snes, F, fnorm, Y, &slope));
+      PetscCall(CapStep(ramp, F, Y, W, &slope, &lambda));
+      gradient_tried = PETSC_TRUE;
+      k              = 0;
+      PetscCall(PetscInfo(snes, "line search: Newton direction rejected down to step 2^-12, trying the preconditioned gradient\n"));
+    }
     PetscCall(VecWAXPY(W, -lambda, Y, X));
     PetscCall(FormObjective(snes, W, &E1, ramp));
     have_gradient = PETSC_FALSE;
@@ -523,7 +567,7 @@ static PetscErrorCode UpdateSummary(FNRamp ramp, const FNRampRow *row, PetscBool
 static PetscErrorCode Avalanche(FNRamp ramp, FNRampRow *row, FNRampMonitor monitor, void *ctx, PetscLogDouble t_start, const char **failure, PetscBool *stopped, char why[], size_t why_size)
 {
   const PetscReal stress_before = row->stress;
-  PetscInt        total         = 0;
+  PetscInt        total = 0, batch = PETSC_MAX_INT;
   PetscReal       ratio;
 
   PetscFunctionBeginUser;
@@ -535,8 +579,7 @@ static PetscErrorCode Avalanche(FNRamp ramp, FNRampRow *row, FNRampMonitor monit
     PetscInt            n, its, linear_its, max_it;
     PetscReal           gnorm;
 
-    PetscCall(FNFractureBreak(ramp->fracture, ramp->x, ramp->strain, row->stress, &n));
-    total += n;
+    PetscCall(FNFractureBreak(ramp->fracture, ramp->x, ramp->strain, row->stress, batch, &n));
     PetscCall(StartIncrement(ramp, ramp->strain));
     PetscCall(VecCopy(ramp->u, ramp->u_saved));
     /* Released pieces may travel far (each Newton step moves a node at most
@@ -545,7 +588,29 @@ static PetscErrorCode Avalanche(FNRamp ramp, FNRampRow *row, FNRampMonitor monit
     PetscCall(SNESGetTolerances(ramp->snes, NULL, NULL, NULL, &max_it, NULL));
     PetscCall(SNESSetTolerances(ramp->snes, PETSC_DEFAULT, PETSC_DEFAULT, PETSC_DEFAULT, 20 * max_it, PETSC_DEFAULT));
     PetscCall(Solve(ramp, &reason, &its, &linear_its, &gnorm));
+    /* A large avalanche can leave Newton stuck (a failed line search near a
+       saddle as the crack opens): restart once from where it stopped, with a
+       fresh factor. g0 stays the avalanche's. */
+    if (reason <= 0) {
+      PetscInt more_its, more_linear;
+      if (ramp->chol) PetscCall(FNCholmodRequestRefactor(ramp->chol));
+      PetscCall(PetscInfo(ramp->snes, "Re-solve after breaking %" PetscInt_FMT " stopped (%s, |g|/g0 %g): restarting from its last iterate\n", n, SNESConvergedReasons[reason], (double)(gnorm / ramp->g0)));
+      PetscCall(Solve(ramp, &reason, &more_its, &more_linear, &gnorm));
+      its += more_its;
+      linear_its += more_linear;
+    }
     PetscCall(SNESSetTolerances(ramp->snes, PETSC_DEFAULT, PETSC_DEFAULT, PETSC_DEFAULT, max_it, PETSC_DEFAULT));
+    if (reason <= 0 && n > 1) {
+      /* Still stuck: mend the batch and break it in halves, most
+         overstretched first, re-solving after each. */
+      PetscCall(FNFractureUndo(ramp->fracture, n));
+      PetscCall(VecCopy(ramp->u_saved, ramp->u));
+      PetscCall(Scatter(ramp, ramp->u));
+      batch = (n + 1) / 2;
+      PetscCall(PetscInfo(ramp->snes, "No equilibrium after breaking %" PetscInt_FMT " elements at once: breaking at most %" PetscInt_FMT " at a time\n", n, batch));
+      continue;
+    }
+    total += n;
     if (reason <= 0) {
       PetscCall(VecCopy(ramp->u_saved, ramp->u));
       PetscCall(Scatter(ramp, ramp->u));
