@@ -82,10 +82,12 @@ static PetscErrorCode SetUp(PC pc)
     /* A factorisation runs BLAS-3 kernels; a CG iteration (two triangular
        solves, 4 flops per factor entry, plus a product with A) is
        memory-bound. On this machine at 1500 fibrils one factorisation took
-       as long as about 115 CG iterations, which is fl / (25 lnz). The count
+       as long as about 115 CG iterations, which is fl / (25 lnz). Small
+       factors run far below BLAS-3 speed: on a 40-fibril network one took
+       as long as about 70 CG iterations, hence the floor of 60. The count
        (not a timer) keeps runs deterministic. */
     chol->factor_cost   = chol->common.fl / (25 * PetscMax(chol->common.lnz, 1));
-    chol->factor_cost   = PetscMax(chol->factor_cost, 1);
+    chol->factor_cost   = PetscMax(chol->factor_cost, 60);
     chol->analysed      = A;
     chol->nonzero_state = state;
     chol->refactor      = PETSC_TRUE;
