@@ -25,6 +25,7 @@ struct _p_FNCholmod {
   PetscReal factor_cost;
   PetscInt  solves_since, its_since;
   PetscInt  refactor_its; /* > 0: refactor past this many iterations instead */
+  PetscReal shift_min;    /* smallest shift, relative to the mean diagonal */
 };
 
 /* The symmetric SeqAIJ matrix as CHOLMOD's CSC (the same arrays: CSR of a
@@ -105,6 +106,7 @@ static PetscErrorCode SetUp(PC pc)
   PetscCall(Wrap(A, &S));
   /* Try the previous shift reduced, so a shift is dropped once no longer needed. */
   chol->shift = chol->shift > 1e-10 ? chol->shift / 10 : 0;
+  chol->shift = PetscMax(chol->shift, chol->shift_min);
   for (;;) {
     double beta[2] = {chol->shift * mean_diagonal, 0};
     int    ok      = cholmod_factorize_p(&S, beta, NULL, 0, chol->factor, &chol->common);
@@ -185,6 +187,14 @@ PetscErrorCode FNCholmodCreate(PC pc, FNCholmod *chol_out)
   chol->common.print                      = 0; /* statuses are checked here, not printed */
   chol->common.quick_return_if_not_posdef = 1;
   chol->refactor                          = PETSC_TRUE;
+  /* A piece the crack has nearly freed (held by one contact or hinge) makes
+     the convex part singular to round-off, and P⁻¹g huge on it, so the step
+     cap then stalls Newton; a floor on the shift keeps P⁻¹ bounded there
+     (measured: a 30-fibril run to failure stalled after its peak without it,
+     and failed cleanly with 1e-4). */
+  chol->shift_min = 1e-4;
+  PetscCall(PetscOptionsGetReal(NULL, NULL, "-cholmod_shift_min", &chol->shift_min, NULL));
+  PetscCheck(chol->shift_min >= 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-cholmod_shift_min %g: expected a shift >= 0", (double)chol->shift_min);
   PetscCall(PCSetType(pc, PCSHELL));
   PetscCall(PCShellSetName(pc, "CHOLMOD Cholesky, lagged, shifted when not positive definite"));
   PetscCall(PCShellSetContext(pc, chol));
