@@ -62,34 +62,14 @@ grid=$(awk -v g="$grid_step" -v m="$smax" -v list="${steps[*]} $ref_step" 'BEGIN
 }')
 case $grid in bad:*) echo "ramp_error: ${grid#bad: }" >&2; exit 1 ;; esac
 
-replot=${REPLOT:-0}
-mkdir -p "$out/runs"
-if [ -n "${NET:-}" ]; then
-  net=$NET
-  echo "network: $net"
-else
-  net=$out/net.txt
-  if [ "$replot" != 1 ]; then
-    "$bin" generate -fibrils 200 -box 7.5,4,3.75 -seed 1 "$@" -net_out "$net" > "$out/generate.log" 2>&1 ||
-      { cat "$out/generate.log" >&2; exit 1; }
-  fi
-  echo "network: generate -fibrils 200 -box 7.5,4,3.75 -seed 1${*:+ $*}"
-fi
-grep -E "^(box|grips)" "$out/generate.log" 2> /dev/null || true
-now() { date +%s.%N; }
-t_script=$(now)
+sweep_network -fibrils 200 -box 7.5,4,3.75 -seed 1
 
-# run NAME STEP RTOL: one ramp into $out/runs/NAME; prints its wall seconds
+# run NAME STEP RTOL: one ramp into $out/runs/NAME
 run() {
-  local name=$1 step=$2 rtol=$3 t0 rc=0
-  rm -rf "$out/runs/$name"
-  mkdir -p "$out/runs/$name"
-  t0=$(now)
-  "$bin" ramp -net "$net" -out "$out/runs/$name" -strain_max "$smax" -strain_step "$step" -strain_step_max "$step" \
-    -ramp_rtol "$rtol" ${ramp_opts[@]+"${ramp_opts[@]}"} > "$out/runs/$name/log" 2>&1 || rc=$?
-  awk -v a="$t0" -v b="$(now)" -v rc="$rc" 'BEGIN { printf "%.2f %d\n", b - a, rc }' > "$out/runs/$name/wall"
+  local name=$1 step=$2 rtol=$3
+  sweep_ramp "$name" -strain_max "$smax" -strain_step "$step" -strain_step_max "$step" -ramp_rtol "$rtol" ${ramp_opts[@]+"${ramp_opts[@]}"}
   [ -f "$out/runs/$name/curve.csv" ] || { echo "ramp_error: run $name wrote no curve.csv:" >&2; tail -n 3 "$out/runs/$name/log" >&2; exit 1; }
-  [ "$rc" = 0 ] || echo "  run $name stopped (exit $rc): $(grep -m1 '^fibrilnet:' "$out/runs/$name/log" || tail -n 1 "$out/runs/$name/log")"
+  [ "$ramp_rc" = 0 ] || echo "  run $name stopped (exit $ramp_rc): $(sweep_ramp_message "$name")"
   return 0
 }
 
@@ -106,10 +86,7 @@ for s in "${steps[@]}"; do
     names+=("s${s}_r${r}|$s|$r")
   done
 done
-[ "$replot" = 1 ] || awk -v a="$t_script" -v b="$(now)" 'BEGIN { printf "%.0f\n", b - a }' > "$out/sweep_seconds"
-[ "$replot" = 1 ] || cut -d' ' -f1-3 /proc/loadavg > "$out/sweep_load"
-t_total=$(cat "$out/sweep_seconds" 2> /dev/null || echo "?")
-load_end=$(cat "$out/sweep_load" 2> /dev/null || echo "?")
+sweep_totals
 
 # One line per run: step rtol seconds wall ratio newton cg factors err at worst_rel_g rc.
 # curve.csv columns by name (header), so added columns do not shift them.
@@ -162,7 +139,7 @@ resolution=$(awk -F, -v grid="$grid" 'NR == 1 { for (i = 1; i <= NF; i++) if ($i
 # the table
 {
   echo "Stress-curve error against run time: increments x Newton tolerances, ramp to strain $smax"
-  echo "network: ${NET:-generate -fibrils 200 -box 7.5,4,3.75 -seed 1${*:+ $*}}; binary: $bin"
+  echo "network: $net_text; binary: $bin"
   read -r _ _ rsec rwall _ rnewton rcg rfac _ _ rworst _ < "$out/ref.line"
   echo "reference: increment $ref_step, rtol $ref_rtol: $rsec s in the ramp ($rwall s wall), $rnewton Newton, $rcg CG its, $rfac factorizations, worst |g|/g0 $rworst"
   echo "error = max over strains ${grid// /, } of |sigma - sigma_ref| / |sigma_ref|; seconds = curve.csv's last (the ramp), wall = the whole process"

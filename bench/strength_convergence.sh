@@ -55,42 +55,18 @@ ref_locate=${REF_LOCATE:-1e-4}
 break_opts_text=${BREAK_OPTS:--break_link_strain 0.1 -break_fibril_strain 0.2 -break_disorder weibull -break_weibull_shape 4 -seed 1 -failure_stress_fraction 0.6}
 read -r -a break_opts <<< "$break_opts_text"
 read -r -a ramp_opts <<< "${RAMP_OPTS:-}"
-# shellcheck disable=SC2054 # the commas are inside -box's value
-gen_default=(-fibrils 30 -box 7.5,4,0.5625 -seed 1)
-
-replot=${REPLOT:-0}
-mkdir -p "$out/runs"
-if [ -n "${NET:-}" ]; then
-  net=$NET
-  net_text="$NET"
-else
-  net=$out/net.txt
-  net_text="generate ${gen_default[*]}${*:+ $*}"
-  if [ "$replot" != 1 ]; then
-    "$bin" generate "${gen_default[@]}" "$@" -net_out "$net" > "$out/generate.log" 2>&1 ||
-      { cat "$out/generate.log" >&2; exit 1; }
-  fi
-fi
-echo "network: $net_text"
-grep -E "^(box|grips)" "$out/generate.log" 2> /dev/null || true
+sweep_network -fibrils 30 -box 7.5,4,0.5625 -seed 1
 echo "breaking: $break_opts_text"
-now() { date +%s.%N; }
-t_script=$(now)
 
 # run NAME STEP LOCATE: one ramp to failure into $out/runs/NAME
 run() {
-  local name=$1 step=$2 locate=$3 t0 rc=0 loc
+  local name=$1 step=$2 locate=$3 loc
   if [ "$locate" = off ]; then loc=(-break_locate false); else loc=(-break_locate true -break_locate_rtol "$locate"); fi
-  rm -rf "$out/runs/$name"
-  mkdir -p "$out/runs/$name"
-  t0=$(now)
-  "$bin" ramp -net "$net" -out "$out/runs/$name" -strain_max "$smax" -strain_step "$step" -strain_step_max "$step" \
-    "${break_opts[@]}" "${loc[@]}" ${ramp_opts[@]+"${ramp_opts[@]}"} > "$out/runs/$name/log" 2>&1 || rc=$?
-  awk -v a="$t0" -v b="$(now)" -v rc="$rc" 'BEGIN { printf "%.2f %d\n", b - a, rc }' > "$out/runs/$name/wall"
+  sweep_ramp "$name" -strain_max "$smax" -strain_step "$step" -strain_step_max "$step" "${break_opts[@]}" "${loc[@]}" ${ramp_opts[@]+"${ramp_opts[@]}"}
   if [ ! -f "$out/runs/$name/fracture.csv" ] || [ ! -f "$out/runs/$name/curve.csv" ]; then
-    echo "  run $name wrote no fracture.csv (exit $rc): $(grep -m1 '^fibrilnet:' "$out/runs/$name/log" || tail -n 1 "$out/runs/$name/log")"
-  elif [ "$rc" != 0 ]; then
-    echo "  run $name stopped (exit $rc): $(grep -m1 '^fibrilnet:' "$out/runs/$name/log" || tail -n 1 "$out/runs/$name/log")"
+    echo "  run $name wrote no fracture.csv (exit $ramp_rc): $(sweep_ramp_message "$name")"
+  elif [ "$ramp_rc" != 0 ]; then
+    echo "  run $name stopped (exit $ramp_rc): $(sweep_ramp_message "$name")"
   fi
   return 0
 }
@@ -108,10 +84,7 @@ for l in "${locates[@]}"; do
     names+=("s${s}_loc${l}|$s|$l")
   done
 done
-[ "$replot" = 1 ] || awk -v a="$t_script" -v b="$(now)" 'BEGIN { printf "%.0f\n", b - a }' > "$out/sweep_seconds"
-[ "$replot" = 1 ] || cut -d' ' -f1-3 /proc/loadavg > "$out/sweep_load"
-t_total=$(cat "$out/sweep_seconds" 2> /dev/null || echo "?")
-load_end=$(cat "$out/sweep_load" 2> /dev/null || echo "?")
+sweep_totals
 
 # one line per run:
 # step locate sigma_c peak_strain seconds wall newton links_peak segs_peak links_end segs_end avalanches failed rc
