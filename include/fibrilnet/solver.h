@@ -44,7 +44,6 @@ typedef struct {
   PetscReal work;                     /* ∫σ dε, MJ/m³ (= MPa) */
   PetscInt  broken_links, broken_segments, avalanches;
   PetscBool failed; /* the run ended because the sample failed */
-  PetscReal last_stress, last_strain;
 } FNRampSummary;
 
 typedef struct _p_FNRamp *FNRamp;

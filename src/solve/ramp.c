@@ -29,12 +29,13 @@ struct _p_FNRamp {
   SNES       snes;
   FNCholmod  chol; /* NULL when the user chose another -pc_type */
   Vec        u, u_saved, u_previous;
-  PetscReal  g0;                             /* gradient norm the increment starts from */
+  PetscReal  g0; /* gradient norm the increment starts from */
   PetscInt   n_stops;
   PetscReal *stops; /* strains the ramp must land on, sorted */
 
   FNFracture    fracture; /* NULL when breaking is off */
   FNRampSummary summary;
+  FNRampRow     last_row; /* the previous equilibrium, for the work */
 };
 
 static PetscErrorCode SetPrescribed(FNRamp ramp, PetscReal strain)
@@ -181,7 +182,8 @@ static PetscErrorCode CapStep(FNRamp ramp, Vec F, Vec Y, Vec W, PetscReal *slope
   if (clipped_slope < 0) {
     PetscCall(VecCopy(W, Y));
     *slope = clipped_slope;
-  } else *lambda = ramp->max_displacement / largest;
+  } else
+    *lambda = ramp->max_displacement / largest;
   PetscFunctionReturn(0);
 }
 
@@ -324,7 +326,8 @@ static PetscErrorCode ReadOptions(FNRamp ramp)
   ramp->max_displacement = 0.05;
   PetscCall(PetscOptionsReal("-ramp_max_displacement", "Largest distance a node moves in one Newton step (um)", NULL, ramp->max_displacement, &ramp->max_displacement, NULL));
   ramp->refactor_its = 0;
-  PetscCall(PetscOptionsInt("-ramp_refactor_its", "Refactor the CHOLMOD preconditioner when CG needed more iterations than this (0: when a solve costs more than the average solve since the last factorisation, the factorisation included)", NULL, ramp->refactor_its, &ramp->refactor_its, NULL));
+  PetscCall(PetscOptionsInt("-ramp_refactor_its", "Refactor the CHOLMOD preconditioner when CG needed more iterations than this (0: when a solve costs more than the average solve since the last factorisation, the factorisation included)", NULL,
+                            ramp->refactor_its, &ramp->refactor_its, NULL));
   PetscOptionsEnd();
   PetscCheck(ramp->strain_max != 0 && !PetscIsInfOrNanReal(ramp->strain_max), PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-strain_max %g: expected a non-zero strain", (double)ramp->strain_max);
   PetscCheck(ramp->n_path > 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-strain_path: expected at least one strain");
@@ -379,8 +382,10 @@ static PetscErrorCode CreateSolver(FNRamp ramp)
   PetscCall(SNESSetFromOptions(ramp->snes));
   /* -pc_type replaced the CHOLMOD shell (and freed it). */
   PetscCall(PCGetType(pc, &type));
-  if (strcmp(type, PCSHELL)) ramp->chol = NULL;
-  else PetscCall(FNCholmodSetRefactorIterations(ramp->chol, ramp->refactor_its));
+  if (strcmp(type, PCSHELL))
+    ramp->chol = NULL;
+  else
+    PetscCall(FNCholmodSetRefactorIterations(ramp->chol, ramp->refactor_its));
   PetscFunctionReturn(0);
 }
 
@@ -542,9 +547,8 @@ static PetscErrorCode UpdateSummary(FNRamp ramp, const FNRampRow *row, PetscBool
 
   PetscFunctionBeginUser;
   *failure = NULL;
-  if (!first) sum->work += 0.5 * (sum->last_stress + row->stress) * (row->strain - sum->last_strain);
-  sum->last_stress = row->stress;
-  sum->last_strain = row->strain;
+  if (!first) sum->work += 0.5 * (ramp->last_row.stress + row->stress) * (row->strain - ramp->last_row.strain);
+  ramp->last_row = *row;
   if (first || row->stress > sum->peak_stress) {
     sum->peak_stress = row->stress;
     sum->peak_strain = row->strain;
@@ -562,19 +566,18 @@ static PetscErrorCode UpdateSummary(FNRamp ramp, const FNRampRow *row, PetscBool
 
 /* Breaks what is over threshold at the current equilibrium and re-solves at
    the same strain until nothing is: one avalanche, each state a curve row.
-   *failure is set when the sample failed; *stopped when a re-solve did not
-   converge (message in why). */
-static PetscErrorCode Avalanche(FNRamp ramp, FNRampRow *row, FNRampMonitor monitor, void *ctx, PetscLogDouble t_start, const char **failure, PetscBool *stopped, char why[], size_t why_size)
+   *ratio is the critical ratio of the equilibrium it starts from, and of the
+   one it ends at. *failure is set when the sample failed; *stopped when a
+   re-solve did not converge (message in why). */
+static PetscErrorCode Avalanche(FNRamp ramp, FNRampRow *row, FNRampMonitor monitor, void *ctx, PetscLogDouble t_start, PetscReal *ratio, const char **failure, PetscBool *stopped, char why[], size_t why_size)
 {
   const PetscReal stress_before = row->stress;
   PetscInt        total = 0, batch = PETSC_MAX_INT;
-  PetscReal       ratio;
 
   PetscFunctionBeginUser;
   *stopped = PETSC_FALSE;
   *failure = NULL;
-  PetscCall(FNFractureCriticalRatio(ramp->fracture, ramp->x, &ratio, NULL, NULL));
-  while (ratio >= 1 && !*failure) {
+  while (*ratio >= 1 && !*failure) {
     SNESConvergedReason reason;
     PetscInt            n, its, linear_its, max_it;
     PetscReal           gnorm;
@@ -622,7 +625,7 @@ static PetscErrorCode Avalanche(FNRamp ramp, FNRampRow *row, FNRampMonitor monit
     PetscCall(MakeRow(ramp, its, linear_its, gnorm, t_start, row));
     PetscCall(UpdateSummary(ramp, row, PETSC_FALSE, failure));
     PetscCall(monitor(ramp, row, ramp->x, ctx));
-    PetscCall(FNFractureCriticalRatio(ramp->fracture, ramp->x, &ratio, NULL, NULL));
+    PetscCall(FNFractureCriticalRatio(ramp->fracture, ramp->x, ratio, NULL, NULL));
   }
   if (total) {
     PetscCall(FNFractureRecordAvalanche(ramp->fracture, ramp->strain, stress_before, row->stress, total));
@@ -646,7 +649,7 @@ PetscErrorCode FNRampRun(FNRamp ramp, FNRampMonitor monitor, void *ctx, PetscBoo
   PetscReal            strain = 0, step = ramp->strain_step, previous_step = 0, path_length = 0, travelled = 0;
   PetscReal            locate_rtol = 0, ratio = 0, nominal_step = 0;
   PetscBool            have_previous = PETSC_FALSE, locating = PETSC_FALSE;
-  const char          *failure       = NULL;
+  const char          *failure = NULL;
   FNRampRow            row;
 
   PetscFunctionBeginUser;
@@ -706,7 +709,7 @@ PetscErrorCode FNRampRun(FNRamp ramp, FNRampMonitor monitor, void *ctx, PetscBoo
         if (!locating && its <= ramp->easy_its) step = PetscMin(1.5 * step, ramp->strain_step_max);
         if (!ramp->fracture) continue;
         if (new_ratio >= 1) {
-          PetscCall(Avalanche(ramp, &row, monitor, ctx, t_start, &failure, &stopped, why, sizeof(why)));
+          PetscCall(Avalanche(ramp, &row, monitor, ctx, t_start, &new_ratio, &failure, &stopped, why, sizeof(why)));
           if (stopped) {
             *completed = PETSC_FALSE;
             *message   = why;
@@ -716,8 +719,8 @@ PetscErrorCode FNRampRun(FNRamp ramp, FNRampMonitor monitor, void *ctx, PetscBoo
           have_previous = PETSC_FALSE;
           if (locating) step = nominal_step;
           locating = PETSC_FALSE;
-          PetscCall(FNFractureCriticalRatio(ramp->fracture, ramp->x, &new_ratio, NULL, NULL));
-        } else if (locating) step = AimAtThreshold(new_ratio, slope, locate_rtol, ramp->strain_step_min, nominal_step);
+        } else if (locating)
+          step = AimAtThreshold(new_ratio, slope, locate_rtol, ramp->strain_step_min, nominal_step);
         ratio = new_ratio;
       } else {
         /* Back to the last equilibrium, with a fresh factor and half the step. */
