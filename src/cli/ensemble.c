@@ -45,15 +45,15 @@ static PetscErrorCode WriteSampleCurve(FILE *f, const void *ctx)
 
 /* What varies between samples, and the values one sample got. */
 typedef struct {
-  PetscReal link_prob_cv, link_k_cv, break_strain_cv; /* coefficients of variation; 0: fixed */
+  PetscReal link_prob_cv, link_k_cv, break_strain_cv;    /* coefficients of variation; 0: fixed */
   PetscReal link_prob, link_k, break_link, break_fibril; /* nominal values (break: < 0 when not given) */
 } Variation;
 
 typedef struct {
-  PetscInt    index, seed;
-  PetscReal   link_prob, link_k, break_link, break_fibril;
-  PetscBool   completed;
-  char        status[256];
+  PetscInt      index, seed;
+  PetscReal     link_prob, link_k, break_link, break_fibril;
+  PetscBool     completed;
+  char          status[256];
   FNRampSummary summary;
 } SampleResult;
 
@@ -63,8 +63,9 @@ static PetscErrorCode WriteResult(FILE *f, const void *ctx)
 
   PetscFunctionBeginUser;
   fprintf(f, "sample,seed,link_prob,link_k_N_per_m,break_link_strain,break_fibril_strain,completed,failed,sigma_c_MPa,peak_strain,work_MJ_per_m3,broken_links,broken_segments,avalanches,status\n");
-  fprintf(f, "%" PetscInt_FMT ",%" PetscInt_FMT ",%.10g,%.10g,%.10g,%.10g,%d,%d,%.10g,%.10g,%.10g,%" PetscInt_FMT ",%" PetscInt_FMT ",%" PetscInt_FMT ",\"%s\"\n", r->index, r->seed, (double)r->link_prob, (double)r->link_k, (double)r->break_link, (double)r->break_fibril,
-          (int)r->completed, (int)r->summary.failed, (double)r->summary.peak_stress, (double)r->summary.peak_strain, (double)r->summary.work, r->summary.broken_links, r->summary.broken_segments, r->summary.avalanches, r->status);
+  fprintf(f, "%" PetscInt_FMT ",%" PetscInt_FMT ",%.10g,%.10g,%.10g,%.10g,%d,%d,%.10g,%.10g,%.10g,%" PetscInt_FMT ",%" PetscInt_FMT ",%" PetscInt_FMT ",\"%s\"\n", r->index, r->seed, (double)r->link_prob, (double)r->link_k, (double)r->break_link,
+          (double)r->break_fibril, (int)r->completed, (int)r->summary.failed, (double)r->summary.peak_stress, (double)r->summary.peak_strain, (double)r->summary.work, r->summary.broken_links, r->summary.broken_segments, r->summary.avalanches,
+          r->status);
   PetscFunctionReturn(0);
 }
 
@@ -151,7 +152,8 @@ static PetscErrorCode RunSample(const Variation *v, PetscInt seed0, PetscInt i, 
   PetscCall(FNFileWrite(path, WriteSampleCurve, &curve));
   PetscCall(PetscSNPrintf(path, sizeof(path), "%s/result.csv", sample_dir));
   PetscCall(FNFileWrite(path, WriteResult, &r));
-  PetscCall(PetscPrintf(PETSC_COMM_SELF, "sample %4" PetscInt_FMT "  seed %6" PetscInt_FMT "  sigma_c %9.4g MPa at strain %.4f  %s  (%s)\n", i, r.seed, (double)r.summary.peak_stress, (double)r.summary.peak_strain, r.completed ? (r.summary.failed ? "failed" : "not failed") : "STOPPED", message));
+  PetscCall(PetscPrintf(PETSC_COMM_SELF, "sample %4" PetscInt_FMT "  seed %6" PetscInt_FMT "  sigma_c %9.4g MPa at strain %.4f  %s  (%s)\n", i, r.seed, (double)r.summary.peak_stress, (double)r.summary.peak_strain,
+                        r.completed ? (r.summary.failed ? "failed" : "not failed") : "STOPPED", message));
   PetscCall(FNRampDestroy(&ramp));
   PetscCall(FNEnergyDestroy(&energy));
   PetscCall(FNNetworkDestroy(&net));

@@ -74,8 +74,8 @@ static PetscErrorCode Monitor(FNRamp ramp, const FNRampRow *row, const PetscReal
     PetscCall(FNWriteVTK(out->energy, x, path));
   }
   {
-    const PetscReal remaining = row->progress > 0 ? row->seconds * (1 - row->progress) / row->progress : 0;
-    char broken[64] = "";
+    const PetscReal remaining  = row->progress > 0 ? row->seconds * (1 - row->progress) / row->progress : 0;
+    char            broken[64] = "";
     if (out->fracture) PetscCall(PetscSNPrintf(broken, sizeof(broken), "  broken %" PetscInt_FMT " links %" PetscInt_FMT " segments", row->broken_links, row->broken_segments));
     PetscCall(PetscPrintf(PETSC_COMM_WORLD, "strain %.5f  stress %10.5g MPa  newton %2" PetscInt_FMT "  cg %4" PetscInt_FMT "  factorizations %3" PetscInt_FMT "  |g|/g0 %8.2e  elapsed %7.1f s  remaining ~%.0f s%s\n", (double)row->strain,
                           (double)row->stress, row->newton_its, row->linear_its, row->factorizations, (double)row->relative_gradient, (double)row->seconds, (double)remaining, broken));

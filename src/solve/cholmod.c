@@ -224,10 +224,14 @@ PetscErrorCode FNCholmodSolveDone(FNCholmod chol, PetscInt its, PetscBool failed
   PetscFunctionBeginUser;
   chol->solves_since++;
   chol->its_since += its;
-  if (failed) chol->refactor = PETSC_TRUE;
-  else if (chol->refactor_its > 0) chol->refactor = (PetscBool)(chol->refactor || its > chol->refactor_its);
-  else if (its > (chol->factor_cost + chol->its_since) / chol->solves_since) chol->refactor = PETSC_TRUE;
-  if (chol->refactor) PetscCall(PetscInfo(NULL, "CHOLMOD factor %" PetscInt_FMT " (cost %.0f CG iterations) retired after %" PetscInt_FMT " solves, %" PetscInt_FMT " iterations\n", chol->factorizations, (double)chol->factor_cost, chol->solves_since, chol->its_since));
+  if (failed)
+    chol->refactor = PETSC_TRUE;
+  else if (chol->refactor_its > 0)
+    chol->refactor = (PetscBool)(chol->refactor || its > chol->refactor_its);
+  else if (its > (chol->factor_cost + chol->its_since) / chol->solves_since)
+    chol->refactor = PETSC_TRUE;
+  if (chol->refactor)
+    PetscCall(PetscInfo(NULL, "CHOLMOD factor %" PetscInt_FMT " (cost %.0f CG iterations) retired after %" PetscInt_FMT " solves, %" PetscInt_FMT " iterations\n", chol->factorizations, (double)chol->factor_cost, chol->solves_since, chol->its_since));
   PetscFunctionReturn(0);
 }
 

@@ -6,10 +6,10 @@
 #include "fibrilnet.h"
 #include "fibrilnet/fracture.h"
 
-const char *const FNBreakRules[]         = {"all", "weakest", "FNBreakRule", "FN_BREAK_", NULL};
-const char *const FNDisorders[]          = {"none", "weibull", "uniform", "FNDisorder", "FN_DISORDER_", NULL};
-const char *const FNLinkStrainMeasures[] = {"spring", "mean", "FNLinkStrainMeasure", "FN_LINK_STRAIN_", NULL};
-static const char *const kind_name[]     = {"link", "segment"};
+const char *const        FNBreakRules[]         = {"all", "weakest", "FNBreakRule", "FN_BREAK_", NULL};
+const char *const        FNDisorders[]          = {"none", "weibull", "uniform", "FNDisorder", "FN_DISORDER_", NULL};
+const char *const        FNLinkStrainMeasures[] = {"spring", "mean", "FNLinkStrainMeasure", "FN_LINK_STRAIN_", NULL};
+static const char *const kind_name[]            = {"link", "segment"};
 
 typedef struct {
   FNElementKind kind;
@@ -142,7 +142,8 @@ PetscErrorCode FNFractureSetThresholds(FNFracture f, FNElementKind kind, const P
   PetscReal    **table = kind == FN_KIND_LINK ? &f->link_threshold : &f->segment_threshold;
 
   PetscFunctionBeginUser;
-  for (PetscInt i = 0; i < n; i++) PetscCheck(threshold[i] >= 0 && !PetscIsInfOrNanReal(threshold[i]), PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "Threshold %g of %s %" PetscInt_FMT ": expected a strain >= 0", (double)threshold[i], kind_name[kind], i);
+  for (PetscInt i = 0; i < n; i++)
+    PetscCheck(threshold[i] >= 0 && !PetscIsInfOrNanReal(threshold[i]), PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "Threshold %g of %s %" PetscInt_FMT ": expected a strain >= 0", (double)threshold[i], kind_name[kind], i);
   if (!*table) PetscCall(PetscMalloc1(PetscMax(n, 1), table));
   PetscCall(PetscArraycpy(*table, threshold, n));
   PetscFunctionReturn(0);
@@ -315,8 +316,10 @@ PetscErrorCode FNFractureBreak(FNFracture f, const PetscReal *x, PetscReal strai
   *n_broken = PetscMin(n, PetscMax(max_count, 1));
   for (PetscInt i = 0; i < *n_broken; i++) {
     const PetscInt e = elements[i];
-    if (kinds[i] == FN_KIND_LINK) PetscCall(Record(f, FN_KIND_LINK, e, LinkStrain(f, x, e), f->link_threshold[e], strain, stress));
-    else PetscCall(Record(f, FN_KIND_SEGMENT, e, SegmentStrain(f, x, e), f->segment_threshold[e], strain, stress));
+    if (kinds[i] == FN_KIND_LINK)
+      PetscCall(Record(f, FN_KIND_LINK, e, LinkStrain(f, x, e), f->link_threshold[e], strain, stress));
+    else
+      PetscCall(Record(f, FN_KIND_SEGMENT, e, SegmentStrain(f, x, e), f->segment_threshold[e], strain, stress));
   }
   PetscCall(PetscFree2(kinds, elements));
   PetscFunctionReturn(0);

@@ -8,11 +8,11 @@
 #define MAX_ROWS 256
 
 typedef struct {
-  PetscInt   n;
-  FNRampRow  row[MAX_ROWS];
-  PetscReal *x_last; /* positions at the last row */
-  PetscInt   n_nodes;
-  PetscBool  nan_seen;
+  PetscInt      n;
+  FNRampRow     row[MAX_ROWS];
+  PetscReal    *x_last; /* positions at the last row */
+  PetscInt      n_nodes;
+  PetscBool     nan_seen;
   FNRampSummary summary; /* at the end of the run */
   char          message[256];
 } Record;
@@ -129,4 +129,3 @@ static PetscErrorCode GenerateSmall(const char *extra_option, const char *extra_
   PetscCheck(fraction == 1, PETSC_COMM_SELF, PETSC_ERR_PLIB, "No seed gave a fully connected test network");
   PetscFunctionReturn(0);
 }
-

@@ -55,12 +55,13 @@ static PetscErrorCode CheckSingleChain(void)
   PetscCall(BuildChains(1, S, PETSC_FALSE, 0, &net));
   PetscCall(RunRamp(net, &rec, &completed));
   FirstBreak(&rec, &before, &after);
-  CheckReport((PetscBool)(completed && rec.summary.failed && !rec.nan_seen && rec.summary.broken_segments == 1), "single_chain_fails_with_one_break", "completed %d, failed %d, %" PetscInt_FMT " segments broken: %s", (int)completed, (int)rec.summary.failed,
-              rec.summary.broken_segments, rec.message);
+  CheckReport((PetscBool)(completed && rec.summary.failed && !rec.nan_seen && rec.summary.broken_segments == 1), "single_chain_fails_with_one_break", "completed %d, failed %d, %" PetscInt_FMT " segments broken: %s", (int)completed,
+              (int)rec.summary.failed, rec.summary.broken_segments, rec.message);
   CheckReport((PetscBool)(rec.summary.peak_strain >= 0.01 && rec.summary.peak_strain <= 0.01 * (1 + 1e-3)), "single_chain_breaks_at_threshold_strain", "peak at strain %.8g, threshold 0.01", (double)rec.summary.peak_strain);
   CheckReport(CheckClose(rec.summary.peak_stress, ChainStress(net, 1, rec.summary.peak_strain), 1e-6, rec.summary.peak_stress), "single_chain_strength_analytic", "sigma_c %g MPa, k_f e a / A = %g", (double)rec.summary.peak_stress,
               (double)ChainStress(net, 1, rec.summary.peak_strain));
-  CheckReport((PetscBool)(after > 0 && PetscAbsReal(rec.row[after].stress) < 1e-9 && rec.row[after].strain == rec.row[before].strain), "single_chain_stress_drops_to_zero", "stress after the break %g MPa", after > 0 ? (double)rec.row[after].stress : -1.0);
+  CheckReport((PetscBool)(after > 0 && PetscAbsReal(rec.row[after].stress) < 1e-9 && rec.row[after].strain == rec.row[before].strain), "single_chain_stress_drops_to_zero", "stress after the break %g MPa",
+              after > 0 ? (double)rec.row[after].stress : -1.0);
   PetscCall(FNNetworkDestroy(&net));
   PetscFunctionReturn(0);
 }
@@ -83,16 +84,16 @@ static PetscErrorCode CheckTwoChains(void)
   FirstBreak(&rec, &before, &after);
   for (PetscInt r = 1; r < rec.n; r++)
     if (rec.row[r].broken_segments > rec.row[r - 1].broken_segments && rec.row[r - 1].broken_segments > 0) second = r;
-  CheckReport((PetscBool)(completed && rec.summary.failed && !rec.nan_seen && rec.summary.broken_segments == 2 * S && rec.summary.avalanches == 2), "two_chains_fail_in_two_avalanches", "completed %d, failed %d, %" PetscInt_FMT " segments in %" PetscInt_FMT " avalanches: %s", (int)completed,
-              (int)rec.summary.failed, rec.summary.broken_segments, rec.summary.avalanches, rec.message);
-  CheckReport((PetscBool)(after > 0 && rec.row[after].broken_segments == S && rec.row[before].strain >= 0.01 && rec.row[before].strain <= 0.01 * (1 + 1e-3)), "two_chains_weaker_breaks_first_at_its_threshold", "first break at strain %g with %" PetscInt_FMT " segments",
-              after > 0 ? (double)rec.row[before].strain : -1.0, after > 0 ? rec.row[after].broken_segments : -1);
+  CheckReport((PetscBool)(completed && rec.summary.failed && !rec.nan_seen && rec.summary.broken_segments == 2 * S && rec.summary.avalanches == 2), "two_chains_fail_in_two_avalanches",
+              "completed %d, failed %d, %" PetscInt_FMT " segments in %" PetscInt_FMT " avalanches: %s", (int)completed, (int)rec.summary.failed, rec.summary.broken_segments, rec.summary.avalanches, rec.message);
+  CheckReport((PetscBool)(after > 0 && rec.row[after].broken_segments == S && rec.row[before].strain >= 0.01 && rec.row[before].strain <= 0.01 * (1 + 1e-3)), "two_chains_weaker_breaks_first_at_its_threshold",
+              "first break at strain %g with %" PetscInt_FMT " segments", after > 0 ? (double)rec.row[before].strain : -1.0, after > 0 ? rec.row[after].broken_segments : -1);
   CheckReport((PetscBool)(after > 0 && CheckClose(rec.row[before].stress - rec.row[after].stress, ChainStress(net, 1, rec.row[before].strain), 1e-6, rec.row[before].stress) &&
                           CheckClose(rec.row[before].stress, ChainStress(net, 2, rec.row[before].strain), 1e-6, rec.row[before].stress)),
               "two_chains_stress_drop_analytic", "stress %g -> %g MPa, one chain carries %g", after > 0 ? (double)rec.row[before].stress : -1.0, after > 0 ? (double)rec.row[after].stress : -1.0,
               after > 0 ? (double)ChainStress(net, 1, rec.row[before].strain) : -1.0);
-  CheckReport((PetscBool)(second > 0 && rec.row[second - 1].strain >= 0.02 && rec.row[second - 1].strain <= 0.02 * (1 + 1e-3) && PetscAbsReal(rec.row[second].stress) < 1e-9), "two_chains_stronger_breaks_second_at_its_threshold", "second break at strain %g, stress after %g",
-              second > 0 ? (double)rec.row[second - 1].strain : -1.0, second > 0 ? (double)rec.row[second].stress : -1.0);
+  CheckReport((PetscBool)(second > 0 && rec.row[second - 1].strain >= 0.02 && rec.row[second - 1].strain <= 0.02 * (1 + 1e-3) && PetscAbsReal(rec.row[second].stress) < 1e-9), "two_chains_stronger_breaks_second_at_its_threshold",
+              "second break at strain %g, stress after %g", second > 0 ? (double)rec.row[second - 1].strain : -1.0, second > 0 ? (double)rec.row[second].stress : -1.0);
   PetscCall(FNNetworkDestroy(&net));
   PetscFunctionReturn(0);
 }
@@ -131,8 +132,8 @@ static PetscErrorCode CheckEdgeCase(const char *label, const char *threshold, Pe
   PetscCall(BuildChains(floating ? 2 : 1, S, floating, 0, &net));
   PetscCall(RunRamp(net, &rec, &completed));
   PetscCall(PetscSNPrintf(name, sizeof(name), "%s_ends_cleanly", label));
-  CheckReport((PetscBool)(completed && !rec.nan_seen && rec.summary.failed == expect_failure && !PetscIsInfOrNanReal(rec.summary.peak_stress) && !PetscIsInfOrNanReal(rec.summary.work)), name, "completed %d, failed %d (expected %d), NaN %d: %s", (int)completed,
-              (int)rec.summary.failed, (int)expect_failure, (int)rec.nan_seen, rec.message);
+  CheckReport((PetscBool)(completed && !rec.nan_seen && rec.summary.failed == expect_failure && !PetscIsInfOrNanReal(rec.summary.peak_stress) && !PetscIsInfOrNanReal(rec.summary.work)), name, "completed %d, failed %d (expected %d), NaN %d: %s",
+              (int)completed, (int)rec.summary.failed, (int)expect_failure, (int)rec.nan_seen, rec.message);
   PetscCall(FNNetworkDestroy(&net));
   PetscFunctionReturn(0);
 }
@@ -160,8 +161,8 @@ static PetscErrorCode CheckNetwork(void)
   }
   same = (PetscBool)(rec[0].n == rec[1].n);
   for (PetscInt r = 0; same && r < rec[0].n; r++) same = (PetscBool)(rec[0].row[r].strain == rec[1].row[r].strain && rec[0].row[r].stress == rec[1].row[r].stress && rec[0].row[r].broken_links == rec[1].row[r].broken_links);
-  CheckReport((PetscBool)(completed[0] && rec[0].summary.failed && rec[0].summary.broken_links > 0 && !rec[0].nan_seen), "network_links_break_to_failure", "completed %d, failed %d, %" PetscInt_FMT " links broken: %s", (int)completed[0], (int)rec[0].summary.failed,
-              rec[0].summary.broken_links, rec[0].message);
+  CheckReport((PetscBool)(completed[0] && rec[0].summary.failed && rec[0].summary.broken_links > 0 && !rec[0].nan_seen), "network_links_break_to_failure", "completed %d, failed %d, %" PetscInt_FMT " links broken: %s", (int)completed[0],
+              (int)rec[0].summary.failed, rec[0].summary.broken_links, rec[0].message);
   CheckReport(same, "network_same_seed_same_breaks", "two runs gave %" PetscInt_FMT " and %" PetscInt_FMT " rows", rec[0].n, rec[1].n);
   CheckReport((PetscBool)(completed[2] && CheckClose(rec[2].summary.peak_stress, rec[0].summary.peak_stress, 5e-3, rec[0].summary.peak_stress)), "network_strength_independent_of_increment", "sigma_c %g MPa with increments 0.02, %g with 0.005",
               (double)rec[0].summary.peak_stress, (double)rec[2].summary.peak_stress);
