@@ -56,7 +56,7 @@ struct _p_FNTerm {
      terms that cannot break. */
   const PetscBool *broken;
   PetscInt         broken_group;
-  void     *data;
+  void            *data;
 };
 
 /* Registered terms, in the order they are evaluated and reported. */

@@ -1,8 +1,9 @@
 /* fibrilnet ensemble: M samples run to failure (ramp with breaking), with
    seeds -seed, -seed + 1, ...; optionally the link probability, the link
    stiffness and the breaking thresholds vary from sample to sample. MPI ranks
-   share the samples (sample i on rank i mod size, each on its own
-   communicator). Each finished sample is written at once to
+   take the samples in turn from a shared counter, each sample on its own
+   communicator, so a rank that finishes early takes the next sample instead
+   of waiting on a fixed share. Each finished sample is written at once to
    DIR/sample_NNNN/ (curve.csv, then result.csv, which marks it done); a run
    of the same command skips the samples already done. The statistics (one
    module, src/stats/) are computed from the files, so a resumed ensemble
@@ -193,20 +194,60 @@ static PetscErrorCode ReadResult(const char sample_dir[], PetscInt seed, PetscBo
   PetscFunctionReturn(0);
 }
 
+/* The index of the next sample to run, shared by all ranks: a counter in
+   rank 0's memory that each rank increments atomically (MPI one-sided
+   fetch-and-add), so samples go to whichever rank is free. Which rank ran a
+   sample changes nothing in its result: its seed is its index. */
+typedef struct {
+  MPI_Win win;
+  long   *value;
+} SampleCounter;
+
+static PetscErrorCode SampleCounterCreate(SampleCounter *c)
+{
+  PetscMPIInt rank;
+
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_rank(PETSC_COMM_WORLD, &rank));
+  PetscCallMPI(MPI_Win_allocate(rank ? 0 : (MPI_Aint)sizeof(long), (PetscMPIInt)sizeof(long), MPI_INFO_NULL, PETSC_COMM_WORLD, &c->value, &c->win));
+  if (!rank) *c->value = 0;
+  PetscCallMPI(MPI_Barrier(PETSC_COMM_WORLD));
+  PetscCallMPI(MPI_Win_lock_all(MPI_MODE_NOCHECK, c->win));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode SampleCounterTake(SampleCounter *c, long *index)
+{
+  const long one = 1;
+
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Fetch_and_op(&one, index, MPI_LONG, 0, 0, MPI_SUM, c->win));
+  PetscCallMPI(MPI_Win_flush(0, c->win));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode SampleCounterDestroy(SampleCounter *c)
+{
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Win_unlock_all(c->win));
+  PetscCallMPI(MPI_Win_free(&c->win));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode FNCommandEnsemble(void)
 {
   char             dir[PETSC_MAX_PATH_LEN] = "ensemble", sample_dir[PETSC_MAX_PATH_LEN + 16];
   PetscInt         samples = 0, seed0 = 1, n_curves = 0, done_here = 0;
-  PetscMPIInt      rank, size;
+  PetscMPIInt      rank;
   PetscBool        given, help, link_given, fibril_given;
   Variation        v = {0};
   FNLinkParameters link;
   FNStatsOptions   stats_options;
   FNCurveFormat    format;
+  SampleCounter    counter;
 
   PetscFunctionBeginUser;
   PetscCallMPI(MPI_Comm_rank(PETSC_COMM_WORLD, &rank));
-  PetscCallMPI(MPI_Comm_size(PETSC_COMM_WORLD, &size));
   PetscOptionsBegin(PETSC_COMM_WORLD, NULL, "fibrilnet ensemble: samples run to failure and their statistics", NULL);
   PetscCall(PetscOptionsInt("-samples", "Number of samples M", NULL, samples, &samples, &given));
   PetscCall(PetscOptionsInt("-seed", "Seed of sample 0; sample i uses seed + i", NULL, seed0, &seed0, NULL));
@@ -233,8 +274,15 @@ PetscErrorCode FNCommandEnsemble(void)
   if (rank == 0) PetscCall(FNMakeDirectory(dir));
   PetscCallMPI(MPI_Barrier(PETSC_COMM_WORLD));
 
-  for (PetscInt i = rank; i < samples; i += size) {
+  PetscCall(SampleCounterCreate(&counter));
+  for (;;) {
     PetscBool done, completed;
+    long      next;
+    PetscInt  i;
+
+    PetscCall(SampleCounterTake(&counter, &next));
+    if (next >= samples) break;
+    i = (PetscInt)next;
     PetscCall(PetscSNPrintf(sample_dir, sizeof(sample_dir), "%s/sample_%04" PetscInt_FMT, dir, i));
     PetscCall(ReadResult(sample_dir, seed0 + i, &done, &completed, NULL, 0));
     if (done) {
@@ -244,6 +292,7 @@ PetscErrorCode FNCommandEnsemble(void)
     PetscCall(RunSample(&v, seed0, i, sample_dir));
     done_here++;
   }
+  PetscCall(SampleCounterDestroy(&counter));
   PetscCallMPI(MPI_Barrier(PETSC_COMM_WORLD));
 
   /* Statistics on rank 0, from the files of every sample. */

@@ -8,7 +8,9 @@
    search tests the energy while its change is above round-off and the
    gradient norm below that, so tight tolerances stay reachable. Increments
    start from a secant predictor (an affine one at the first) and are cut when
-   a solve fails and grown back when solves are easy. */
+   a solve fails and grown back when solves are easy. With breaking, the
+   predictor also says where the next break is due, and the increment is cut
+   to land there (a located first break), checked after the solve. */
 #include "fibrilnet.h"
 
 struct _p_FNRamp {
@@ -28,7 +30,7 @@ struct _p_FNRamp {
 
   SNES       snes;
   FNCholmod  chol; /* NULL when the user chose another -pc_type */
-  Vec        u, u_saved, u_previous;
+  Vec        u, u_saved, u_previous, u_trial;
   PetscReal  g0; /* gradient norm the increment starts from */
   PetscInt   n_stops;
   PetscReal *stops; /* strains the ramp must land on, sorted */
@@ -358,6 +360,7 @@ static PetscErrorCode CreateSolver(FNRamp ramp)
   PetscCall(MatCreateVecs(H, &ramp->u, &r));
   PetscCall(VecDuplicate(ramp->u, &ramp->u_saved));
   PetscCall(VecDuplicate(ramp->u, &ramp->u_previous));
+  PetscCall(VecDuplicate(ramp->u, &ramp->u_trial));
   PetscCall(SNESCreate(PETSC_COMM_SELF, &ramp->snes));
   PetscCall(SNESSetType(ramp->snes, SNESNEWTONLS));
   PetscCall(SNESSetObjective(ramp->snes, FormObjective, ramp));
@@ -438,6 +441,7 @@ PetscErrorCode FNRampDestroy(FNRamp *ramp)
   PetscCall(VecDestroy(&(*ramp)->u));
   PetscCall(VecDestroy(&(*ramp)->u_saved));
   PetscCall(VecDestroy(&(*ramp)->u_previous));
+  PetscCall(VecDestroy(&(*ramp)->u_trial));
   PetscCall(PetscFree3((*ramp)->x, (*ramp)->x_reference, (*ramp)->gradient));
   PetscCall(PetscFree((*ramp)->stops));
   PetscCall(FNFractureDestroy(&(*ramp)->fracture));
@@ -525,14 +529,16 @@ static PetscErrorCode Solve(FNRamp ramp, SNESConvergedReason *reason, PetscInt *
   PetscFunctionReturn(0);
 }
 
-static PetscErrorCode StartIncrement(FNRamp ramp, PetscReal target)
+/* The grips to the strain target; g0 is the gradient there at the state
+   the increment starts from (the last equilibrium, not the prediction). */
+static PetscErrorCode StartIncrement(FNRamp ramp, PetscReal target, Vec start)
 {
   Vec g;
 
   PetscFunctionBeginUser;
   PetscCall(SetPrescribed(ramp, target));
   PetscCall(SNESGetFunction(ramp->snes, &g, NULL, NULL));
-  PetscCall(FormGradient(ramp->snes, ramp->u, g, ramp));
+  PetscCall(FormGradient(ramp->snes, start, g, ramp));
   PetscCall(VecNorm(g, NORM_2, &ramp->g0));
   PetscFunctionReturn(0);
 }
@@ -583,7 +589,7 @@ static PetscErrorCode Avalanche(FNRamp ramp, FNRampRow *row, FNRampMonitor monit
     PetscReal           gnorm;
 
     PetscCall(FNFractureBreak(ramp->fracture, ramp->x, ramp->strain, row->stress, batch, &n));
-    PetscCall(StartIncrement(ramp, ramp->strain));
+    PetscCall(StartIncrement(ramp, ramp->strain, ramp->u));
     PetscCall(VecCopy(ramp->u, ramp->u_saved));
     /* Released pieces may travel far (each Newton step moves a node at most
        -ramp_max_displacement), and the strain cannot be cut here: allow
@@ -634,6 +640,51 @@ static PetscErrorCode Avalanche(FNRamp ramp, FNRampRow *row, FNRampMonitor monit
   PetscFunctionReturn(0);
 }
 
+/* The critical ratio the predictor gives at the fraction s of the increment
+   from strain (ramp->u_saved) to target (ramp->u, predicted): the predictor
+   is linear in the increment, so that state is u_saved + s (u - u_saved). */
+static PetscErrorCode PredictedRatio(FNRamp ramp, PetscReal strain, PetscReal target, PetscReal s, PetscReal *ratio)
+{
+  PetscFunctionBeginUser;
+  PetscCall(SetPrescribed(ramp, strain + s * (target - strain)));
+  PetscCall(VecAXPBYPCZ(ramp->u_trial, 1 - s, s, 0, ramp->u_saved, ramp->u));
+  PetscCall(Scatter(ramp, ramp->u_trial));
+  PetscCall(FNFractureCriticalRatio(ramp->fracture, ramp->x, ratio, NULL, NULL));
+  PetscFunctionReturn(0);
+}
+
+/* Where the predictor says the increment to *target first breaks something
+   (critical ratio over 1 + rtol), *target is shortened to where the
+   predicted ratio is 1 + rtol/2, found by bisection on the predicted states
+   (each an O(elements) evaluation, no solve): most first breaks are then
+   located by one solve, not by an overshooting solve that is thrown away.
+   *shortened tells whether it was; ramp->u is left at the state predicted
+   at *target. */
+static PetscErrorCode AimPredictorAtThreshold(FNRamp ramp, PetscReal strain, PetscReal *target, PetscReal rtol, PetscBool *shortened)
+{
+  const PetscReal aim = 1 + 0.5 * rtol, smallest = ramp->strain_step_min / PetscAbsReal(*target - strain);
+  PetscReal       r, low = 0, high = 1;
+
+  PetscFunctionBeginUser;
+  *shortened = PETSC_FALSE;
+  PetscCall(PredictedRatio(ramp, strain, *target, 1, &r));
+  if (r > 1 + rtol && smallest < 1) {
+    for (PetscInt k = 0; k < 40 && high - low > 1e-4 * high; k++) {
+      const PetscReal s = 0.5 * (low + high);
+      PetscCall(PredictedRatio(ramp, strain, *target, s, &r));
+      if (r > aim)
+        high = s;
+      else
+        low = s;
+    }
+    high = PetscMax(high, smallest);
+    PetscCall(VecAXPBY(ramp->u, 1 - high, high, ramp->u_saved));
+    *target    = strain + high * (*target - strain);
+    *shortened = PETSC_TRUE;
+  }
+  PetscFunctionReturn(0);
+}
+
 /* The increment that should bring the critical ratio from r (at the current
    strain) to just above 1, from its slope: a located first break. */
 static PetscReal AimAtThreshold(PetscReal r, PetscReal slope, PetscReal rtol, PetscReal smallest, PetscReal largest)
@@ -667,15 +718,24 @@ PetscErrorCode FNRampRun(FNRamp ramp, FNRampMonitor monitor, void *ctx, PetscBoo
   for (PetscInt w = 0; w < ramp->n_path && *completed && !failure; w++) {
     const PetscReal goal = ramp->path[w];
     while (PetscAbsReal(goal - strain) > 1e-12 * PetscMax(1, PetscAbsReal(goal)) && !failure) {
-      const PetscReal     target = NextTarget(ramp, strain, goal, step);
-      PetscReal           gnorm, new_ratio = 0;
+      PetscReal           target = NextTarget(ramp, strain, goal, step), gnorm, new_ratio = 0;
       SNESConvergedReason reason;
       PetscInt            its, linear_its;
+      /* The secant predictor extrapolates along the path only while it keeps its direction. */
+      const PetscBool secant = (PetscBool)(have_previous && previous_step * (target - strain) > 0);
 
       PetscCall(VecCopy(ramp->u, ramp->u_saved));
-      PetscCall(StartIncrement(ramp, target));
-      /* The secant predictor extrapolates along the path only while it keeps its direction. */
-      PetscCall(Predict(ramp, (PetscBool)(have_previous && previous_step * (target - strain) > 0), target - strain, previous_step));
+      PetscCall(Predict(ramp, secant, target - strain, previous_step));
+      if (ramp->fracture && locate_rtol > 0) {
+        PetscBool shortened;
+        PetscCall(AimPredictorAtThreshold(ramp, strain, &target, locate_rtol, &shortened));
+        if (shortened) {
+          PetscCall(PetscInfo(ramp->snes, "The predictor breaks something before strain %g: aiming at its first break, strain %g\n", (double)NextTarget(ramp, strain, goal, step), (double)target));
+          if (!locating) nominal_step = step;
+          locating = PETSC_TRUE;
+        }
+      }
+      PetscCall(StartIncrement(ramp, target, ramp->u_saved));
       PetscCall(Solve(ramp, &reason, &its, &linear_its, &gnorm));
       if (reason > 0) PetscCall(Scatter(ramp, ramp->u));
       if (reason > 0 && ramp->fracture) {
@@ -709,14 +769,17 @@ PetscErrorCode FNRampRun(FNRamp ramp, FNRampMonitor monitor, void *ctx, PetscBoo
         if (!locating && its <= ramp->easy_its) step = PetscMin(1.5 * step, ramp->strain_step_max);
         if (!ramp->fracture) continue;
         if (new_ratio >= 1) {
+          /* The secant predictor keeps the last increment's displacement
+             per unit strain: u_previous moves with the avalanche's
+             relaxation, so the crack's opening is not extrapolated. */
+          PetscCall(VecAXPY(ramp->u_previous, -1, ramp->u));
           PetscCall(Avalanche(ramp, &row, monitor, ctx, t_start, &new_ratio, &failure, &stopped, why, sizeof(why)));
           if (stopped) {
             *completed = PETSC_FALSE;
             *message   = why;
             break;
           }
-          /* The topology changed: the next increment starts from an affine predictor. */
-          have_previous = PETSC_FALSE;
+          PetscCall(VecAXPY(ramp->u_previous, 1, ramp->u));
           if (locating) step = nominal_step;
           locating = PETSC_FALSE;
         } else if (locating)

@@ -120,11 +120,11 @@ static PetscErrorCode Setup(FNTerm term)
   PetscFunctionBeginUser;
   PetscCall(FNFibrilStiffnessFromOptions(&stiffness));
   PetscCall(PetscNew(&bend));
-  bend->k          = stiffness.k_bend;
-  term->data       = bend;
-  term->npe        = 3;
-  term->n_elements = term->net->n_bends;
-  term->element    = term->net->bend;
+  bend->k            = stiffness.k_bend;
+  term->data         = bend;
+  term->npe          = 3;
+  term->n_elements   = term->net->n_bends;
+  term->element      = term->net->bend;
   term->broken       = term->net->bend_broken;
   term->broken_group = 1;
   PetscFunctionReturn(0);
