@@ -375,10 +375,12 @@ static PetscErrorCode CreateSolver(FNRamp ramp)
   PetscCall(SNESLineSearchShellSetUserFunc(ls, LineSearch, ramp));
   PetscCall(SNESGetKSP(ramp->snes, &ksp));
   PetscCall(KSPSetType(ksp, KSPCG));
-  /* With a (lagged) Cholesky factor CG reaches a tight tolerance in a few
-     iterations; loose inner solves (Eisenstat-Walker, -snes_ksp_ew) only cost
-     Newton iterations here. */
-  PetscCall(KSPSetTolerances(ksp, 1e-6, PETSC_DEFAULT, PETSC_DEFAULT, 500));
+  /* Inexact Newton with a fixed forcing term: CG to 1e-1 of the gradient.
+     Measured on the paper's networks (README, The strain ramp), this costs a
+     few more Newton iterations than 1e-6 but less than half the CG
+     iterations, the bulk of the time; Eisenstat-Walker's looser early
+     tolerances (-snes_ksp_ew) cost far more Newton iterations. */
+  PetscCall(KSPSetTolerances(ksp, 1e-1, PETSC_DEFAULT, PETSC_DEFAULT, 500));
   PetscCall(KSPSetPostSolve(ksp, PostSolve, ramp));
   PetscCall(KSPGetPC(ksp, &pc));
   PetscCall(FNCholmodCreate(pc, &ramp->chol));
