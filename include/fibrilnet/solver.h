@@ -44,6 +44,10 @@ typedef struct {
   PetscReal work;                     /* ∫σ dε, MJ/m³ (= MPa) */
   PetscInt  broken_links, broken_segments, avalanches;
   PetscBool failed; /* the run ended because the sample failed */
+  /* equilibria accepted where Newton stalled within -ramp_stall_rtol, and the
+     largest |g|/g0 among them */
+  PetscInt  stalls_accepted;
+  PetscReal worst_stall;
 } FNRampSummary;
 
 typedef struct _p_FNRamp *FNRamp;

@@ -149,6 +149,13 @@ PetscErrorCode FNCommandRamp(void)
   } else
     PetscCall(FNRampRun(ramp, Monitor, &out, &completed, &message));
   if (out.fracture && !help) PetscCall(ReportFracture(ramp, &out));
+  if (!help) {
+    FNRampSummary s;
+    PetscCall(FNRampGetSummary(ramp, &s));
+    if (s.stalls_accepted)
+      PetscCall(PetscPrintf(PETSC_COMM_WORLD, "note: %" PetscInt_FMT " equilibria were accepted where Newton stalled short of -ramp_rtol, with |g|/g0 up to %.3g (within -ramp_stall_rtol; column relative_gradient of curve.csv)\n", s.stalls_accepted,
+                            (double)s.worst_stall));
+  }
   if (completed) PetscCall(PetscPrintf(PETSC_COMM_WORLD, "ramp completed: %s; %" PetscInt_FMT " equilibria in %s/curve.csv\n", message, out.n_rows, out.dir));
   PetscCall(PetscFree(out.rows));
   PetscCall(FNRampDestroy(&ramp));

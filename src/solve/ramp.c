@@ -24,7 +24,7 @@ struct _p_FNRamp {
   PetscReal strain_max, strain_step, strain_step_min, strain_step_max;
   PetscReal path[32]; /* strains to ramp through in turn, from 0 */
   PetscInt  n_path;
-  PetscReal rtol, atol;
+  PetscReal rtol, atol, stall_rtol;
   PetscInt  easy_its, refactor_its;
   PetscReal max_displacement;
 
@@ -233,7 +233,10 @@ static PetscErrorCode LineSearch(SNESLineSearch ls, void *ctx)
      terms, each with its own cancellation); where the decrease the step
      should bring, -λ slope/2, is below that, the energy cannot judge it. */
   noise = 1e-10 * PetscMax(PetscAbsReal(E0), PETSC_SMALL);
-  for (PetscInt k = 0; k < 40 && !accepted; k++, lambda *= 0.5) {
+  /* Twelve halvings of the Newton direction, then twenty of the gradient's:
+     a step below 1e-6 of it is no progress, and failing then lets the
+     caller restart or cut the step rather than creep on. */
+  for (PetscInt k = 0; k < (gradient_tried ? 20 : 12) + 1 && !accepted; k++, lambda *= 0.5) {
     if (k == 12 && !gradient_tried) {
       /* The Newton direction needs a step below 1e-3 of itself: near a
          saddle or a wall its model is poor there. Take the preconditioned
@@ -321,6 +324,9 @@ static PetscErrorCode ReadOptions(FNRamp ramp)
   PetscCall(PetscOptionsReal("-strain_step_min", "Smallest increment before the ramp gives up", NULL, ramp->strain_step_min, &ramp->strain_step_min, NULL));
   ramp->rtol = 1e-8;
   PetscCall(PetscOptionsReal("-ramp_rtol", "Converged when |g| <= ramp_rtol * |g0|, g0 the gradient an increment starts from", NULL, ramp->rtol, &ramp->rtol, NULL));
+  ramp->stall_rtol = 1e-5;
+  PetscCall(PetscOptionsReal("-ramp_stall_rtol", "A solve whose line search stalls, or that runs out of iterations, with |g| <= ramp_stall_rtol * |g0| is accepted as an equilibrium (counted and reported; 0: never)", NULL, ramp->stall_rtol,
+                             &ramp->stall_rtol, NULL));
   ramp->atol = 1e-11;
   PetscCall(PetscOptionsReal("-ramp_atol", "Converged when |g| <= ramp_atol (uN), whatever g0", NULL, ramp->atol, &ramp->atol, NULL));
   ramp->easy_its = 4;
@@ -340,6 +346,7 @@ static PetscErrorCode ReadOptions(FNRamp ramp)
   PetscCheck(ramp->strain_step_min > 0 && ramp->strain_step_min <= ramp->strain_step, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-strain_step_min %g: expected a positive increment no larger than -strain_step %g", (double)ramp->strain_step_min,
              (double)ramp->strain_step);
   PetscCheck(ramp->rtol > 0 && ramp->rtol < 1, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-ramp_rtol %g: expected a number in (0, 1)", (double)ramp->rtol);
+  PetscCheck(ramp->stall_rtol >= 0 && ramp->stall_rtol < 1, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-ramp_stall_rtol %g: expected a number in [0, 1)", (double)ramp->stall_rtol);
   PetscCheck(ramp->max_displacement > 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-ramp_max_displacement %g: expected a positive distance", (double)ramp->max_displacement);
   PetscCheck(ramp->atol >= 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-ramp_atol %g: expected a number >= 0", (double)ramp->atol);
   PetscFunctionReturn(0);
@@ -519,7 +526,11 @@ static PetscReal NextTarget(FNRamp ramp, PetscReal strain, PetscReal goal, Petsc
 }
 
 /* Newton from ramp->u at the prescribed strain; g0 is the gradient there,
-   before the predictor moved u. */
+   before the predictor moved u. A solve that stalls (no step lowers E or
+   |g| any more: a contact sitting at the repulsion's cut-off, where the
+   curvature jumps, can do this) or runs out of iterations, but has brought
+   |g| within -ramp_stall_rtol of g0, is accepted as an equilibrium; such
+   equilibria are counted and reported, and their rows show their |g|/g0. */
 static PetscErrorCode Solve(FNRamp ramp, SNESConvergedReason *reason, PetscInt *its, PetscInt *linear_its, PetscReal *gnorm)
 {
   PetscFunctionBeginUser;
@@ -528,6 +539,12 @@ static PetscErrorCode Solve(FNRamp ramp, SNESConvergedReason *reason, PetscInt *
   PetscCall(SNESGetIterationNumber(ramp->snes, its));
   PetscCall(SNESGetLinearSolveIterations(ramp->snes, linear_its));
   PetscCall(SNESGetFunctionNorm(ramp->snes, gnorm));
+  if ((*reason == SNES_DIVERGED_LINE_SEARCH || *reason == SNES_DIVERGED_MAX_IT) && *gnorm <= ramp->stall_rtol * ramp->g0) {
+    PetscCall(PetscInfo(ramp->snes, "Newton stalled (%s) at |g|/g0 %g <= -ramp_stall_rtol %g: accepted as an equilibrium\n", SNESConvergedReasons[*reason], (double)(*gnorm / ramp->g0), (double)ramp->stall_rtol));
+    *reason = SNES_CONVERGED_FNORM_RELATIVE;
+    ramp->summary.stalls_accepted++;
+    ramp->summary.worst_stall = PetscMax(ramp->summary.worst_stall, *gnorm / ramp->g0);
+  }
   PetscFunctionReturn(0);
 }
 

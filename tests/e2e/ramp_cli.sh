@@ -24,7 +24,16 @@ for f in angles_0.0100.csv fibril_energy_0.0100.csv link_energy_0.0100.csv snaps
 done
 nodes=$(awk '/^nodes/ {print $2}' "$tmp/net.txt")
 if grep -q "^POINTS $nodes " "$tmp/out/snapshot_0.0200.vtk"; then echo "ok ramp_snapshot_has_every_node"; else echo "not ok ramp_snapshot_has_every_node: $(grep POINTS "$tmp/out/snapshot_0.0200.vtk")"; fi
-for case in "-strain_step -1|-strain_step" "-strain_path 0.1,2|-strain_path" "-ramp_rtol 0|-ramp_rtol"; do
+# An unreachable -ramp_rtol: Newton stalls at round-off. Within
+# -ramp_stall_rtol that is an equilibrium, counted in a note; with 0 the ramp
+# stops with a message.
+if "$bin" ramp -net "$tmp/net.txt" -out "$tmp/stall" -strain_max 0.01 -ramp_rtol 1e-30 -ramp_atol 0 > "$tmp/log" 2>&1 &&
+  grep -q "^note: 2 equilibria were accepted where Newton stalled" "$tmp/log"; then echo "ok ramp_accepts_stall_within_stall_rtol"
+else echo "not ok ramp_accepts_stall_within_stall_rtol: $(tail -3 "$tmp/log" | tr '\n' '|')"; fi
+if "$bin" ramp -net "$tmp/net.txt" -out "$tmp/stall0" -strain_max 0.01 -ramp_rtol 1e-30 -ramp_atol 0 -ramp_stall_rtol 0 > "$tmp/log" 2>&1; then echo "not ok ramp_stops_on_stall_without_stall_rtol: completed"
+elif grep -q "ramp stopped: no equilibrium found" "$tmp/log"; then echo "ok ramp_stops_on_stall_without_stall_rtol"
+else echo "not ok ramp_stops_on_stall_without_stall_rtol: $(tail -2 "$tmp/log" | tr '\n' '|')"; fi
+for case in "-strain_step -1|-strain_step" "-strain_path 0.1,2|-strain_path" "-ramp_rtol 0|-ramp_rtol" "-ramp_stall_rtol 1|-ramp_stall_rtol"; do
   opt=${case%%|*} want=${case#*|}
   # shellcheck disable=SC2086
   if "$bin" ramp -net "$tmp/net.txt" -out "$tmp/bad" $opt > /dev/null 2> "$tmp/err"; then echo "not ok ramp_bad_option $opt: accepted"
