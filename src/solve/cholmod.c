@@ -73,7 +73,11 @@ static PetscErrorCode SetUp(PC pc)
   PetscCall(PCShellGetContext(pc, &chol));
   PetscCall(PCGetOperators(pc, NULL, &A));
   PetscCall(MatGetNonzeroState(A, &state));
-  if (A != chol->analysed || state != chol->nonzero_state) {
+  /* A grown pattern (new contacts) does not by itself retire the factor: the
+     old one, of the old pattern, still preconditions the new Hessian, and is
+     kept until the lagging rule asks for a new one; only then is the new
+     pattern analysed. */
+  if (!chol->factor || A != chol->analysed || (state != chol->nonzero_state && chol->refactor)) {
     if (chol->factor) cholmod_free_factor(&chol->factor, &chol->common);
     PetscCall(Wrap(A, &S));
     PetscCall(PetscLogEventBegin(event_analyse, pc, 0, 0, 0));
@@ -244,11 +248,8 @@ PetscErrorCode FNCholmodSetRefactorIterations(FNCholmod chol, PetscInt its)
 
 PetscErrorCode FNCholmodRefactorPending(FNCholmod chol, Mat P, PetscBool *pending)
 {
-  PetscObjectState state;
-
   PetscFunctionBeginUser;
-  PetscCall(MatGetNonzeroState(P, &state));
-  *pending = (PetscBool)(chol->refactor || P != chol->analysed || state != chol->nonzero_state);
+  *pending = (PetscBool)(chol->refactor || !chol->factor || P != chol->analysed);
   PetscFunctionReturn(0);
 }
 
