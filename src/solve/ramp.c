@@ -31,7 +31,8 @@ struct _p_FNRamp {
   SNES       snes;
   FNCholmod  chol; /* NULL when the user chose another -pc_type */
   Vec        u, u_saved, u_previous, u_trial;
-  PetscReal  g0; /* gradient norm the increment starts from */
+  PetscReal  g0;               /* gradient norm the increment starts from */
+  PetscReal  checkpoint_gnorm; /* |g| at the last tenth Newton iteration, for the creep test */
   PetscInt   n_stops;
   PetscReal *stops; /* strains the ramp must land on, sorted */
 
@@ -284,7 +285,12 @@ static PetscErrorCode LineSearch(SNESLineSearch ls, void *ctx)
 }
 
 /* Converged when |g| <= rtol g0 (g0: the gradient the increment started
-   from) or |g| <= atol; the energy and the step size are not criteria. */
+   from) or |g| <= atol; the energy and the step size are not criteria.
+   Newton that creeps (|g| not halved in ten iterations: steps cut to a few
+   per cent each time, as on a hinge whose energy is flatter than quadratic)
+   once |g| is within -ramp_stall_rtol of g0 is stopped there as a stall,
+   which Solve accepts, rather than left to creep for hundreds of
+   iterations. */
 static PetscErrorCode Converged(SNES snes, PetscInt it, PetscReal xnorm, PetscReal snorm, PetscReal fnorm, SNESConvergedReason *reason, void *ctx)
 {
   FNRamp   ramp = (FNRamp)ctx;
@@ -299,6 +305,14 @@ static PetscErrorCode Converged(SNES snes, PetscInt it, PetscReal xnorm, PetscRe
     *reason = SNES_CONVERGED_FNORM_ABS;
   else if (it >= max_it)
     *reason = SNES_DIVERGED_MAX_IT;
+  else if (it > 0 && it % 10 == 0) {
+    if (fnorm > 0.5 * ramp->checkpoint_gnorm && fnorm <= ramp->stall_rtol * ramp->g0) {
+      PetscCall(PetscInfo(snes, "Newton creeps (|g| %g, %g ten iterations ago): stopped as a stall\n", (double)fnorm, (double)ramp->checkpoint_gnorm));
+      *reason = SNES_DIVERGED_MAX_IT;
+    }
+    ramp->checkpoint_gnorm = fnorm;
+  } else if (it == 0)
+    ramp->checkpoint_gnorm = fnorm;
   PetscFunctionReturn(0);
 }
 
@@ -614,7 +628,7 @@ static PetscErrorCode Avalanche(FNRamp ramp, FNRampRow *row, FNRampMonitor monit
        -ramp_max_displacement), and the strain cannot be cut here: allow
        many more iterations than an increment gets. */
     PetscCall(SNESGetTolerances(ramp->snes, NULL, NULL, NULL, &max_it, NULL));
-    PetscCall(SNESSetTolerances(ramp->snes, PETSC_DEFAULT, PETSC_DEFAULT, PETSC_DEFAULT, 20 * max_it, PETSC_DEFAULT));
+    PetscCall(SNESSetTolerances(ramp->snes, PETSC_DEFAULT, PETSC_DEFAULT, PETSC_DEFAULT, 10 * max_it, PETSC_DEFAULT));
     PetscCall(Solve(ramp, &reason, &its, &linear_its, &gnorm));
     /* A large avalanche can leave Newton stuck (a failed line search near a
        saddle as the crack opens): restart once from where it stopped, with a
