@@ -339,8 +339,8 @@ static PetscErrorCode ReadOptions(FNRamp ramp)
   ramp->rtol = 1e-8;
   PetscCall(PetscOptionsReal("-ramp_rtol", "Converged when |g| <= ramp_rtol * |g0|, g0 the gradient an increment starts from", NULL, ramp->rtol, &ramp->rtol, NULL));
   ramp->stall_rtol = 1e-5;
-  PetscCall(PetscOptionsReal("-ramp_stall_rtol", "A solve whose line search stalls, or that runs out of iterations, with |g| <= ramp_stall_rtol * |g0| is accepted as an equilibrium (counted and reported; 0: never)", NULL, ramp->stall_rtol,
-                             &ramp->stall_rtol, NULL));
+  PetscCall(PetscOptionsReal("-ramp_stall_rtol", "A solve whose line search stalls, that runs out of iterations or creeps (|g| not halved in ten), with |g| <= ramp_stall_rtol * |g0| is accepted as an equilibrium (counted and reported; 0: never)",
+                             NULL, ramp->stall_rtol, &ramp->stall_rtol, NULL));
   ramp->atol = 1e-11;
   PetscCall(PetscOptionsReal("-ramp_atol", "Converged when |g| <= ramp_atol (uN), whatever g0", NULL, ramp->atol, &ramp->atol, NULL));
   ramp->easy_its = 4;
