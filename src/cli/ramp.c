@@ -74,11 +74,18 @@ static PetscErrorCode Monitor(FNRamp ramp, const FNRampRow *row, const PetscReal
     PetscCall(FNWriteVTK(out->energy, x, path));
   }
   {
+    /* The time left to the end of the strain path, at the pace so far; with
+       breaking that is a bound (the sample usually fails first), and the
+       re-solves of an avalanche (progress 0) have none. */
     const PetscReal remaining  = row->progress > 0 ? row->seconds * (1 - row->progress) / row->progress : 0;
-    char            broken[64] = "";
+    char            broken[64] = "", left[48] = "";
     if (out->fracture) PetscCall(PetscSNPrintf(broken, sizeof(broken), "  broken %" PetscInt_FMT " links %" PetscInt_FMT " segments", row->broken_links, row->broken_segments));
-    PetscCall(PetscPrintf(PETSC_COMM_WORLD, "strain %.5f  stress %10.5g MPa  newton %2" PetscInt_FMT "  cg %4" PetscInt_FMT "  factorizations %3" PetscInt_FMT "  |g|/g0 %8.2e  elapsed %7.1f s  remaining ~%.0f s%s\n", (double)row->strain,
-                          (double)row->stress, row->newton_its, row->linear_its, row->factorizations, (double)row->relative_gradient, (double)row->seconds, (double)remaining, broken));
+    if (row->progress > 0)
+      PetscCall(PetscSNPrintf(left, sizeof(left), out->fracture ? "  at most ~%.0f s more" : "  remaining ~%.0f s", (double)remaining));
+    else if (row->strain != 0)
+      PetscCall(PetscStrncpy(left, "  (re-solve after breaking)", sizeof(left)));
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD, "strain %.5f  stress %10.5g MPa  newton %2" PetscInt_FMT "  cg %4" PetscInt_FMT "  factorizations %3" PetscInt_FMT "  |g|/g0 %8.2e  elapsed %7.1f s%s%s\n", (double)row->strain, (double)row->stress,
+                          row->newton_its, row->linear_its, row->factorizations, (double)row->relative_gradient, (double)row->seconds, left, broken));
   }
   PetscFunctionReturn(0);
 }
