@@ -50,16 +50,12 @@ echo "sample: $*"
 printf "%-10s %9s %9s %6s %7s %7s %7s %6s %7s %6s %12s %s\n" run wall_s peak_s incr resolve newton cg factor breaks aval sigma_c_MPa end
 run this "$bin" "$@"
 row this
+# peak_seconds NAME: when the run reached its peak stress (curve.csv seconds).
+peak_seconds() { awk -F, 'NR > 1 && $2 > p { p = $2; t = $14 } END { print t }' "$out/$1/curve.csv"; }
 if [ -n "${BASELINE:-}" ]; then
   run baseline "$BASELINE" "$@"
   row baseline
-  for k in wall peak; do
-    case $k in
-      wall) a=$(cat "$out/baseline/wall") b=$(cat "$out/this/wall") ;;
-      peak) a=$(awk -F, 'NR > 1 && $2 > p { p = $2; t = $14 } END { print t }' "$out/baseline/curve.csv")
-        b=$(awk -F, 'NR > 1 && $2 > p { p = $2; t = $14 } END { print t }' "$out/this/curve.csv") ;;
-    esac
-    printf "baseline / this, %s time: %.2f\n" "$k" "$(echo "$a / $b" | bc -l)"
-  done
+  printf "baseline / this, wall time: %.2f\n" "$(echo "$(cat "$out/baseline/wall") / $(cat "$out/this/wall")" | bc -l)"
+  printf "baseline / this, peak time: %.2f\n" "$(echo "$(peak_seconds baseline) / $(peak_seconds this)" | bc -l)"
 fi
 grep -hE "^(failed|not failed|note|fibrilnet:)" "$out/this/log" || true

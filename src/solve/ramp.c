@@ -86,6 +86,16 @@ static PetscErrorCode Gather(FNRamp ramp, const PetscReal *full, Vec u)
   PetscFunctionReturn(0);
 }
 
+/* Back to the saved equilibrium (ramp->u_saved) at the given strain. */
+static PetscErrorCode ReturnToSaved(FNRamp ramp, PetscReal strain)
+{
+  PetscFunctionBeginUser;
+  PetscCall(VecCopy(ramp->u_saved, ramp->u));
+  PetscCall(SetPrescribed(ramp, strain));
+  PetscCall(Scatter(ramp, ramp->u));
+  PetscFunctionReturn(0);
+}
+
 static PetscErrorCode FormObjective(SNES snes, Vec u, PetscReal *E, void *ctx)
 {
   FNRamp ramp = (FNRamp)ctx;
@@ -234,7 +244,7 @@ static PetscErrorCode LineSearch(SNESLineSearch ls, void *ctx)
      terms, each with its own cancellation); where the decrease the step
      should bring, -λ slope/2, is below that, the energy cannot judge it. */
   noise = 1e-10 * PetscMax(PetscAbsReal(E0), PETSC_SMALL);
-  /* Twelve halvings of the Newton direction, then twenty of the gradient's:
+  /* Eleven halvings of the Newton direction, then twenty of the gradient's:
      a step below 1e-6 of it is no progress, and failing then lets the
      caller restart or cut the step rather than creep on. */
   for (PetscInt k = 0; k < (gradient_tried ? 20 : 12) + 1 && !accepted; k++, lambda *= 0.5) {
@@ -246,7 +256,7 @@ static PetscErrorCode LineSearch(SNESLineSearch ls, void *ctx)
       PetscCall(CapStep(ramp, F, Y, W, &slope, &lambda));
       gradient_tried = PETSC_TRUE;
       k              = 0;
-      PetscCall(PetscInfo(snes, "line search: Newton direction rejected down to step 2^-12, trying the preconditioned gradient\n"));
+      PetscCall(PetscInfo(snes, "line search: Newton direction rejected down to step 2^-11, trying the preconditioned gradient\n"));
     }
     PetscCall(VecWAXPY(W, -lambda, Y, X));
     PetscCall(FormObjective(snes, W, &E1, ramp));
@@ -646,16 +656,14 @@ static PetscErrorCode Avalanche(FNRamp ramp, FNRampRow *row, FNRampMonitor monit
       /* Still stuck: mend the batch and break it in halves, most
          overstretched first, re-solving after each. */
       PetscCall(FNFractureUndo(ramp->fracture, n));
-      PetscCall(VecCopy(ramp->u_saved, ramp->u));
-      PetscCall(Scatter(ramp, ramp->u));
+      PetscCall(ReturnToSaved(ramp, ramp->strain));
       batch = (n + 1) / 2;
       PetscCall(PetscInfo(ramp->snes, "No equilibrium after breaking %" PetscInt_FMT " elements at once: breaking at most %" PetscInt_FMT " at a time\n", n, batch));
       continue;
     }
     total += n;
     if (reason <= 0) {
-      PetscCall(VecCopy(ramp->u_saved, ramp->u));
-      PetscCall(Scatter(ramp, ramp->u));
+      PetscCall(ReturnToSaved(ramp, ramp->strain));
       PetscCall(PetscSNPrintf(why, why_size, "no equilibrium found at strain %g after breaking %" PetscInt_FMT " elements (%s, |g|/g0 = %.3g)", (double)ramp->strain, total, SNESConvergedReasons[reason], (double)(gnorm / ramp->g0)));
       *stopped = PETSC_TRUE;
       break;
@@ -779,9 +787,7 @@ PetscErrorCode FNRampRun(FNRamp ramp, FNRampMonitor monitor, void *ctx, PetscBoo
           if (!locating) nominal_step = step;
           locating = PETSC_TRUE;
           step     = AimAtThreshold(ratio, slope, locate_rtol, ramp->strain_step_min, 0.9 * PetscAbsReal(target - strain));
-          PetscCall(VecCopy(ramp->u_saved, ramp->u));
-          PetscCall(SetPrescribed(ramp, strain));
-          PetscCall(Scatter(ramp, ramp->u));
+          PetscCall(ReturnToSaved(ramp, strain));
           PetscCall(PetscInfo(ramp->snes, "Strain %g overshoots a break (strain/threshold %g): retrying with increment %g\n", (double)target, (double)new_ratio, (double)step));
           continue;
         }
@@ -820,9 +826,7 @@ PetscErrorCode FNRampRun(FNRamp ramp, FNRampMonitor monitor, void *ctx, PetscBoo
         ratio = new_ratio;
       } else {
         /* Back to the last equilibrium, with a fresh factor and half the step. */
-        PetscCall(VecCopy(ramp->u_saved, ramp->u));
-        PetscCall(SetPrescribed(ramp, strain));
-        PetscCall(Scatter(ramp, ramp->u));
+        PetscCall(ReturnToSaved(ramp, strain));
         if (ramp->chol) PetscCall(FNCholmodRequestRefactor(ramp->chol));
         PetscCall(PetscInfo(ramp->snes, "Increment to strain %g failed (%s after %" PetscInt_FMT " iterations, |g|/g0 %g): halving the step\n", (double)target, SNESConvergedReasons[reason], its, (double)(gnorm / ramp->g0)));
         step = 0.5 * PetscAbsReal(target - strain);
