@@ -31,7 +31,8 @@ struct _p_FNRamp {
   SNES       snes;
   FNCholmod  chol; /* NULL when the user chose another -pc_type */
   Vec        u, u_saved, u_previous, u_trial;
-  PetscReal  g0;               /* gradient norm the increment starts from */
+  PetscReal  g0;               /* gradient norm the increment starts from, at least nominal_g0 */
+  PetscReal  nominal_g0;       /* g0 of the last increment scaled to a nominal one (-strain_step) */
   PetscReal  checkpoint_gnorm; /* |g| at the last tenth Newton iteration, for the creep test */
   PetscInt   n_stops;
   PetscReal *stops; /* strains the ramp must land on, sorted */
@@ -295,10 +296,10 @@ static PetscErrorCode LineSearch(SNESLineSearch ls, void *ctx)
 }
 
 /* Converged when |g| <= rtol g0 (g0: the gradient the increment started
-   from) or |g| <= atol; the energy and the step size are not criteria.
-   Newton that creeps (|g| not halved in ten iterations: steps cut to a few
-   per cent each time, as on a hinge whose energy is flatter than quadratic)
-   once |g| is within -ramp_stall_rtol of g0 is stopped there as a stall,
+   from, at least a nominal increment's) or |g| <= atol; the energy and the
+   step size are not criteria. Newton that creeps (|g| not halved in ten
+   iterations: steps cut to a few per cent each time, as on a hinge whose
+   energy is flatter than quadratic) once |g| is within -ramp_stall_rtol of g0 is stopped there as a stall,
    which Solve accepts, rather than left to creep for hundreds of
    iterations. */
 static PetscErrorCode Converged(SNES snes, PetscInt it, PetscReal xnorm, PetscReal snorm, PetscReal fnorm, SNESConvergedReason *reason, void *ctx)
@@ -347,7 +348,7 @@ static PetscErrorCode ReadOptions(FNRamp ramp)
   ramp->strain_step_min = 1e-4 * ramp->strain_step;
   PetscCall(PetscOptionsReal("-strain_step_min", "Smallest increment before the ramp gives up", NULL, ramp->strain_step_min, &ramp->strain_step_min, NULL));
   ramp->rtol = 1e-8;
-  PetscCall(PetscOptionsReal("-ramp_rtol", "Converged when |g| <= ramp_rtol * |g0|, g0 the gradient an increment starts from", NULL, ramp->rtol, &ramp->rtol, NULL));
+  PetscCall(PetscOptionsReal("-ramp_rtol", "Converged when |g| <= ramp_rtol * |g0|, g0 the gradient an increment starts from (at least that of a nominal increment)", NULL, ramp->rtol, &ramp->rtol, NULL));
   ramp->stall_rtol = 1e-5;
   PetscCall(PetscOptionsReal("-ramp_stall_rtol", "A solve whose line search stalls, that runs out of iterations or creeps (|g| not halved in ten), with |g| <= ramp_stall_rtol * |g0| is accepted as an equilibrium (counted and reported; 0: never)",
                              NULL, ramp->stall_rtol, &ramp->stall_rtol, NULL));
@@ -633,6 +634,7 @@ static PetscErrorCode Avalanche(FNRamp ramp, FNRampRow *row, FNRampMonitor monit
 
     PetscCall(FNFractureBreak(ramp->fracture, ramp->x, ramp->strain, row->stress, batch, &n));
     PetscCall(StartIncrement(ramp, ramp->strain, ramp->u));
+    ramp->g0 = PetscMax(ramp->g0, ramp->nominal_g0);
     PetscCall(VecCopy(ramp->u, ramp->u_saved));
     /* Released pieces may travel far (each Newton step moves a node at most
        -ramp_max_displacement), and the strain cannot be cut here: allow
@@ -752,7 +754,7 @@ PetscErrorCode FNRampRun(FNRamp ramp, FNRampMonitor monitor, void *ctx, PetscBoo
   PetscCall(PetscMemzero(&ramp->summary, sizeof(ramp->summary)));
   PetscCall(SetPrescribed(ramp, 0));
   PetscCall(Gather(ramp, ramp->x, ramp->u));
-  ramp->g0 = 0;
+  ramp->g0 = ramp->nominal_g0 = 0;
   PetscCall(MakeRow(ramp, 0, 0, 0, t_start, &row));
   PetscCall(UpdateSummary(ramp, &row, PETSC_TRUE, &failure));
   PetscCall(monitor(ramp, &row, ramp->x, ctx));
@@ -777,6 +779,12 @@ PetscErrorCode FNRampRun(FNRamp ramp, FNRampMonitor monitor, void *ctx, PetscBoo
         }
       }
       PetscCall(StartIncrement(ramp, target, ramp->u_saved));
+      /* g0 grows with the grip move. Scaled to a nominal increment it sets
+         the force level that every solve converges to: a short increment
+         that locates a break, or a re-solve after one (Avalanche), is not
+         held to a tighter absolute tolerance than a nominal increment. */
+      if (target != strain) ramp->nominal_g0 = ramp->g0 * ramp->strain_step / PetscAbsReal(target - strain);
+      ramp->g0         = PetscMax(ramp->g0, ramp->nominal_g0);
       PetscCall(Solve(ramp, &reason, &its, &linear_its, &gnorm));
       if (reason > 0) PetscCall(Scatter(ramp, ramp->u));
       if (reason > 0 && ramp->fracture) {
