@@ -299,9 +299,9 @@ static PetscErrorCode LineSearch(SNESLineSearch ls, void *ctx)
    from, at least a nominal increment's) or |g| <= atol; the energy and the
    step size are not criteria. Newton that creeps (|g| not halved in ten
    iterations: steps cut to a few per cent each time, as on a hinge whose
-   energy is flatter than quadratic) once |g| is within -ramp_stall_rtol of g0 is stopped there as a stall,
-   which Solve accepts, rather than left to creep for hundreds of
-   iterations. */
+   energy is flatter than quadratic) once |g| is within -ramp_stall_rtol of
+   g0 is stopped there as a stall, which Solve accepts, rather than left to
+   creep for hundreds of iterations. */
 static PetscErrorCode Converged(SNES snes, PetscInt it, PetscReal xnorm, PetscReal snorm, PetscReal fnorm, SNESConvergedReason *reason, void *ctx)
 {
   FNRamp   ramp = (FNRamp)ctx;
