@@ -784,7 +784,7 @@ PetscErrorCode FNRampRun(FNRamp ramp, FNRampMonitor monitor, void *ctx, PetscBoo
          that locates a break, or a re-solve after one (Avalanche), is not
          held to a tighter absolute tolerance than a nominal increment. */
       if (target != strain) ramp->nominal_g0 = ramp->g0 * ramp->strain_step / PetscAbsReal(target - strain);
-      ramp->g0         = PetscMax(ramp->g0, ramp->nominal_g0);
+      ramp->g0 = PetscMax(ramp->g0, ramp->nominal_g0);
       PetscCall(Solve(ramp, &reason, &its, &linear_its, &gnorm));
       if (reason > 0) PetscCall(Scatter(ramp, ramp->u));
       if (reason > 0 && ramp->fracture) {
