@@ -27,6 +27,7 @@ struct _p_FNRamp {
   PetscReal rtol, atol, stall_rtol;
   PetscInt  easy_its, refactor_its;
   PetscReal max_displacement;
+  PetscReal cap; /* this Newton step's cap on a node's move: -ramp_max_displacement, doubled while capped steps are taken whole */
 
   SNES       snes;
   FNCholmod  chol; /* NULL when the user chose another -pc_type */
@@ -162,13 +163,14 @@ static PetscErrorCode PostSolve(KSP ksp, Vec b, Vec x, void *ctx)
   PetscFunctionReturn(0);
 }
 
-/* No node moves more than -ramp_max_displacement in one step: along a
-   mechanism (near-zero curvature: a dangling piece, a hinge) the Newton step
-   is huge and the quadratic model meaningless there. Only the nodes over the
-   cap are scaled back, so one mechanism does not throttle the step of the
-   whole network; should that clipped step not be a descent direction, the
-   whole step is scaled instead (*lambda). W is workspace. */
-static PetscErrorCode CapStep(FNRamp ramp, Vec F, Vec Y, Vec W, PetscReal *slope, PetscReal *lambda)
+/* No node moves more than ramp->cap in one step: along a mechanism
+   (near-zero curvature: a dangling piece, a hinge) the Newton step is huge
+   and the quadratic model meaningless there. Only the nodes over the cap are
+   scaled back, so one mechanism does not throttle the step of the whole
+   network; should that clipped step not be a descent direction, the whole
+   step is scaled instead (*lambda). *capped says whether the cap acted. W is
+   workspace. */
+static PetscErrorCode CapStep(FNRamp ramp, Vec F, Vec Y, Vec W, PetscReal *slope, PetscReal *lambda, PetscBool *capped)
 {
   PetscReal          largest = 0, clipped_slope = 0;
   PetscInt           n;
@@ -177,18 +179,20 @@ static PetscErrorCode CapStep(FNRamp ramp, Vec F, Vec Y, Vec W, PetscReal *slope
 
   PetscFunctionBeginUser;
   *lambda = 1;
+  *capped = PETSC_FALSE;
   PetscCall(VecGetLocalSize(Y, &n));
   PetscCall(VecGetArrayRead(Y, &y));
   for (PetscInt i = 0; i < n; i += 3) largest = PetscMax(largest, PetscSqrtReal(y[i] * y[i] + y[i + 1] * y[i + 1] + y[i + 2] * y[i + 2]));
   PetscCall(VecRestoreArrayRead(Y, &y));
-  if (largest <= ramp->max_displacement) PetscFunctionReturn(0);
+  if (largest <= ramp->cap) PetscFunctionReturn(0);
+  *capped = PETSC_TRUE;
   PetscCall(VecCopy(Y, W));
   PetscCall(VecGetArray(W, &w));
   PetscCall(VecGetArrayRead(F, &f));
   for (PetscInt i = 0; i < n; i += 3) {
     const PetscReal length = PetscSqrtReal(w[i] * w[i] + w[i + 1] * w[i + 1] + w[i + 2] * w[i + 2]);
-    if (length > ramp->max_displacement)
-      for (PetscInt k = 0; k < 3; k++) w[i + k] *= ramp->max_displacement / length;
+    if (length > ramp->cap)
+      for (PetscInt k = 0; k < 3; k++) w[i + k] *= ramp->cap / length;
     for (PetscInt k = 0; k < 3; k++) clipped_slope -= f[i + k] * w[i + k];
   }
   PetscCall(VecRestoreArrayRead(F, &f));
@@ -197,7 +201,7 @@ static PetscErrorCode CapStep(FNRamp ramp, Vec F, Vec Y, Vec W, PetscReal *slope
     PetscCall(VecCopy(W, Y));
     *slope = clipped_slope;
   } else
-    *lambda = ramp->max_displacement / largest;
+    *lambda = ramp->cap / largest;
   PetscFunctionReturn(0);
 }
 
@@ -228,8 +232,8 @@ static PetscErrorCode LineSearch(SNESLineSearch ls, void *ctx)
   FNRamp    ramp = (FNRamp)ctx;
   SNES      snes;
   Vec       X, F, Y, W, G;
-  PetscReal E0, E1, fnorm, gnorm = 0, slope, lambda = 1, noise;
-  PetscBool accepted = PETSC_FALSE, have_gradient = PETSC_FALSE, gradient_tried = PETSC_FALSE;
+  PetscReal E0, E1, fnorm, gnorm = 0, slope, lambda = 1, lambda_capped, noise;
+  PetscBool accepted = PETSC_FALSE, have_gradient = PETSC_FALSE, gradient_tried = PETSC_FALSE, capped;
 
   PetscFunctionBeginUser;
   PetscCall(SNESLineSearchGetSNES(ls, &snes));
@@ -239,7 +243,8 @@ static PetscErrorCode LineSearch(SNESLineSearch ls, void *ctx)
   slope = -slope; /* dE/dλ along X − λY */
   /* Not a descent direction (CG stopped early): the preconditioned gradient instead. */
   if (!(slope < 0)) PetscCall(GradientDirection(snes, F, fnorm, Y, &slope));
-  PetscCall(CapStep(ramp, F, Y, W, &slope, &lambda));
+  PetscCall(CapStep(ramp, F, Y, W, &slope, &lambda, &capped));
+  lambda_capped = lambda;
   PetscCall(FormObjective(snes, X, &E0, ramp));
   /* Energy differences below ~1e-10 |E| are round-off (sums of many small
      terms, each with its own cancellation); where the decrease the step
@@ -254,7 +259,7 @@ static PetscErrorCode LineSearch(SNESLineSearch ls, void *ctx)
          saddle or a wall its model is poor there. Take the preconditioned
          gradient, a descent direction, from a full step instead. */
       PetscCall(GradientDirection(snes, F, fnorm, Y, &slope));
-      PetscCall(CapStep(ramp, F, Y, W, &slope, &lambda));
+      PetscCall(CapStep(ramp, F, Y, W, &slope, &lambda, &capped));
       gradient_tried = PETSC_TRUE;
       k              = 0;
       PetscCall(PetscInfo(snes, "line search: Newton direction rejected down to step 2^-11, trying the preconditioned gradient\n"));
@@ -273,6 +278,13 @@ static PetscErrorCode LineSearch(SNESLineSearch ls, void *ctx)
     }
     if (accepted) break;
   }
+  /* A capped Newton step taken whole says the model held that far: the next
+     may go twice as far (a released piece recoiling, a hinge swinging, takes
+     hundreds of steps at the nominal cap). A cut step restores the cap. */
+  if (accepted && capped && !gradient_tried && lambda == lambda_capped)
+    ramp->cap = PetscMin(2 * ramp->cap, PetscMax(ramp->net->box[0], PetscMax(ramp->net->box[1], ramp->net->box[2])));
+  else if (!accepted || lambda < lambda_capped || gradient_tried)
+    ramp->cap = ramp->max_displacement;
   if (!accepted) {
     PetscCall(SNESLineSearchSetReason(ls, SNES_LINESEARCH_FAILED_REDUCT));
     PetscFunctionReturn(0);
@@ -357,7 +369,7 @@ static PetscErrorCode ReadOptions(FNRamp ramp)
   ramp->easy_its = 4;
   PetscCall(PetscOptionsInt("-ramp_easy_its", "An increment solved in at most this many Newton iterations lets the next one grow", NULL, ramp->easy_its, &ramp->easy_its, NULL));
   ramp->max_displacement = 0.05;
-  PetscCall(PetscOptionsReal("-ramp_max_displacement", "Largest distance a node moves in one Newton step (um)", NULL, ramp->max_displacement, &ramp->max_displacement, NULL));
+  PetscCall(PetscOptionsReal("-ramp_max_displacement", "Cap on a node's move in a Newton step (um), at the start of each solve: doubled while capped steps are taken whole", NULL, ramp->max_displacement, &ramp->max_displacement, NULL));
   ramp->refactor_its = 0;
   PetscCall(PetscOptionsInt("-ramp_refactor_its", "Refactor the CHOLMOD preconditioner when CG needed more iterations than this (0: when a solve costs more than the average solve since the last factorisation, the factorisation included)", NULL,
                             ramp->refactor_its, &ramp->refactor_its, NULL));
@@ -559,6 +571,7 @@ static PetscReal NextTarget(FNRamp ramp, PetscReal strain, PetscReal goal, Petsc
 static PetscErrorCode Solve(FNRamp ramp, SNESConvergedReason *reason, PetscInt *its, PetscInt *linear_its, PetscReal *gnorm)
 {
   PetscFunctionBeginUser;
+  ramp->cap = ramp->max_displacement;
   PetscCall(SNESSolve(ramp->snes, NULL, ramp->u));
   PetscCall(SNESGetConvergedReason(ramp->snes, reason));
   PetscCall(SNESGetIterationNumber(ramp->snes, its));
@@ -636,8 +649,8 @@ static PetscErrorCode Avalanche(FNRamp ramp, FNRampRow *row, FNRampMonitor monit
     PetscCall(StartIncrement(ramp, ramp->strain, ramp->u));
     ramp->g0 = PetscMax(ramp->g0, ramp->nominal_g0);
     PetscCall(VecCopy(ramp->u, ramp->u_saved));
-    /* Released pieces may travel far (each Newton step moves a node at most
-       -ramp_max_displacement), and the strain cannot be cut here: allow
+    /* Released pieces may travel far (under a step cap that only doubles
+       per step, see LineSearch), and the strain cannot be cut here: allow
        many more iterations than an increment gets. */
     PetscCall(SNESGetTolerances(ramp->snes, NULL, NULL, NULL, &max_it, NULL));
     PetscCall(SNESSetTolerances(ramp->snes, PETSC_DEFAULT, PETSC_DEFAULT, PETSC_DEFAULT, 10 * max_it, PETSC_DEFAULT));
