@@ -20,12 +20,7 @@ export OPENBLAS_NUM_THREADS=1
 printf "%-8s %9s %7s %7s %9s %11s %10s %9s\n" fibrils length_um strain newton cg neg_curve cut_steps wall_s
 for scene in "$@"; do
   fibrils=${scene%%:*} length=${scene#*:}
-  case "$scene" in
-    *:*:* | *[!0-9.:]* | :* | *:) bad=1 ;;
-    *:*) bad= ;;
-    *) bad=1 ;;
-  esac
-  [ -z "$bad" ] || { echo "curvature: scene \"$scene\": expected fibrils:length, e.g. 400:8" >&2; exit 2; }
+  [[ $scene =~ ^[0-9]+:[0-9.]+$ ]] || { echo "curvature: scene \"$scene\": expected fibrils:length, e.g. 400:8" >&2; exit 2; }
   log=$out/ramp_$fibrils.log
   start=$(date +%s.%N)
   bin/fibrilnet ramp -options_file petsc-options/paper-1500.opts -fibrils "$fibrils" -box "7.5,$length,3.75" \

@@ -281,10 +281,8 @@ static PetscErrorCode LineSearch(SNESLineSearch ls, void *ctx)
   /* A capped Newton step taken whole says the model held that far: the next
      may go twice as far (a released piece recoiling, a hinge swinging, takes
      hundreds of steps at the nominal cap). A cut step restores the cap. */
-  if (accepted && capped && !gradient_tried && lambda == lambda_capped)
-    ramp->cap = PetscMin(2 * ramp->cap, PetscMax(ramp->net->box[0], PetscMax(ramp->net->box[1], ramp->net->box[2])));
-  else if (!accepted || lambda < lambda_capped || gradient_tried)
-    ramp->cap = ramp->max_displacement;
+  if (!accepted || gradient_tried || lambda < lambda_capped) ramp->cap = ramp->max_displacement;
+  else if (capped) ramp->cap = PetscMin(2 * ramp->cap, PetscMax(ramp->net->box[0], PetscMax(ramp->net->box[1], ramp->net->box[2])));
   if (!accepted) {
     PetscCall(SNESLineSearchSetReason(ls, SNES_LINESEARCH_FAILED_REDUCT));
     PetscFunctionReturn(0);
@@ -586,9 +584,14 @@ static PetscErrorCode Solve(FNRamp ramp, SNESConvergedReason *reason, PetscInt *
   PetscFunctionReturn(0);
 }
 
-/* The grips to the strain target; g0 is the gradient there at the state
-   the increment starts from (the last equilibrium, not the prediction). */
-static PetscErrorCode StartIncrement(FNRamp ramp, PetscReal target, Vec start)
+/* The grips from strain `from` to the strain target; g0 is the gradient
+   there at the state the increment starts from (the last equilibrium, not
+   the prediction), or a re-solve's (target == from) after breaking.
+   g0 grows with the grip move. Scaled to a nominal increment it sets the
+   force level that every solve converges to: a short increment that locates
+   a break, or a re-solve after one, is not held to a tighter absolute
+   tolerance than a nominal increment. */
+static PetscErrorCode StartIncrement(FNRamp ramp, PetscReal from, PetscReal target, Vec start)
 {
   Vec g;
 
@@ -597,6 +600,8 @@ static PetscErrorCode StartIncrement(FNRamp ramp, PetscReal target, Vec start)
   PetscCall(SNESGetFunction(ramp->snes, &g, NULL, NULL));
   PetscCall(FormGradient(ramp->snes, start, g, ramp));
   PetscCall(VecNorm(g, NORM_2, &ramp->g0));
+  if (target != from) ramp->nominal_g0 = ramp->g0 * ramp->strain_step / PetscAbsReal(target - from);
+  ramp->g0 = PetscMax(ramp->g0, ramp->nominal_g0);
   PetscFunctionReturn(0);
 }
 
@@ -646,8 +651,7 @@ static PetscErrorCode Avalanche(FNRamp ramp, FNRampRow *row, FNRampMonitor monit
     PetscReal           gnorm;
 
     PetscCall(FNFractureBreak(ramp->fracture, ramp->x, ramp->strain, row->stress, batch, &n));
-    PetscCall(StartIncrement(ramp, ramp->strain, ramp->u));
-    ramp->g0 = PetscMax(ramp->g0, ramp->nominal_g0);
+    PetscCall(StartIncrement(ramp, ramp->strain, ramp->strain, ramp->u));
     PetscCall(VecCopy(ramp->u, ramp->u_saved));
     /* Released pieces may travel far (under a step cap that only doubles
        per step, see LineSearch), and the strain cannot be cut here: allow
@@ -791,13 +795,7 @@ PetscErrorCode FNRampRun(FNRamp ramp, FNRampMonitor monitor, void *ctx, PetscBoo
           locating = PETSC_TRUE;
         }
       }
-      PetscCall(StartIncrement(ramp, target, ramp->u_saved));
-      /* g0 grows with the grip move. Scaled to a nominal increment it sets
-         the force level that every solve converges to: a short increment
-         that locates a break, or a re-solve after one (Avalanche), is not
-         held to a tighter absolute tolerance than a nominal increment. */
-      if (target != strain) ramp->nominal_g0 = ramp->g0 * ramp->strain_step / PetscAbsReal(target - strain);
-      ramp->g0 = PetscMax(ramp->g0, ramp->nominal_g0);
+      PetscCall(StartIncrement(ramp, strain, target, ramp->u_saved));
       PetscCall(Solve(ramp, &reason, &its, &linear_its, &gnorm));
       if (reason > 0) PetscCall(Scatter(ramp, ramp->u));
       if (reason > 0 && ramp->fracture) {
