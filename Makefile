@@ -1,7 +1,8 @@
 # fibrilnet: one hand-written Makefile; PETSc through pkg-config, compiled with mpicc.
 CC       = mpicc
-PETSC_CFLAGS := $(shell pkg-config --cflags PETSc)
-PETSC_LIBS   := $(shell pkg-config --libs PETSc)
+# SLEPc's flags include PETSc's.
+PETSC_CFLAGS := $(shell pkg-config --cflags SLEPc)
+PETSC_LIBS   := $(shell pkg-config --libs SLEPc)
 CFLAGS  ?= -O2 -g
 CFLAGS  += -std=gnu11 -Wall -Wextra -Wno-unused-parameter -Iinclude -I/usr/include/suitesparse $(PETSC_CFLAGS)
 LDLIBS   = $(PETSC_LIBS) -lcholmod -lmetis -llapack -lblas -lm

@@ -4,7 +4,7 @@
 # BLAS makes CHOLMOD many times slower), gnuplot for plots, LAMMPS for
 # comparisons, python3 for the independent reference in the tests.
 set -eu
-packages="make gcc pkg-config petsc-dev libsuitesparse-dev libmetis-dev libblas-dev liblapack-dev libopenblas0-pthread gnuplot-nox lammps python3 bc"
+packages="make gcc pkg-config petsc-dev slepc-dev libsuitesparse-dev libmetis-dev libblas-dev liblapack-dev libopenblas0-pthread gnuplot-nox lammps python3 bc"
 missing=""
 for p in $packages; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"

@@ -23,6 +23,11 @@ typedef struct {
   PetscInt *base[FN_MAX_TERMS];
   Mat       H, H_convex;    /* the Hessian and its element-wise convex part */
   PetscInt  pattern_builds; /* how often the pattern was (re)built */
+
+  /* A region (FNEnergySetRegion()): per node whether it is in it, and per
+     term the elements that touch it. */
+  PetscBool *in_region;
+  PetscInt  *subset[FN_MAX_TERMS];
 } FNEnergy_s;
 typedef FNEnergy_s *FNEnergy;
 
@@ -41,6 +46,19 @@ PetscErrorCode FNEnergyHessian(FNEnergy energy, const PetscReal *x, Mat *H);
 /* The same pattern filled with each element's positive semidefinite part:
    positive semidefinite, and definite where every free node is held. */
 PetscErrorCode FNEnergyConvexHessian(FNEnergy energy, const PetscReal *x, Mat *P);
+/* Restricts every evaluation (energy, gradient, Hessian) to the elements
+   that touch the n given free nodes (free-node indices), until called with
+   n = 0. Energy differences under moves of those nodes alone are then the
+   total's, at the cost of the region. */
+PetscErrorCode FNEnergySetRegion(FNEnergy energy, PetscInt n, const PetscInt free_nodes[]);
+/* The Hessian pattern at x, built if the elements changed, and its number of
+   values (the node rows, row_start and column, are then current). */
+PetscErrorCode FNEnergyHessianPattern(FNEnergy energy, const PetscReal *x, PetscInt *n_values);
+/* Adds the exact Hessian of the evaluated elements into values[], laid out
+   as that pattern: free node i's three rows hold 3 values per node of its
+   row, 9 (row_start[i+1] - row_start[i]) values from 9 row_start[i] on.
+   Nothing is zeroed; the pattern must be current at x. */
+PetscErrorCode FNEnergyAddHessianValues(FNEnergy energy, const PetscReal *x, PetscScalar values[]);
 PetscErrorCode FNEnergyView(FNEnergy energy, PetscViewer viewer);
 /* Index in energy->term[] of the term called name, -1 when -terms left it out. */
 PetscInt FNEnergyTermIndex(FNEnergy energy, const char name[]);

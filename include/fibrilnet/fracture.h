@@ -27,6 +27,18 @@ PetscErrorCode FNFractureSetThresholds(FNFracture fracture, FNElementKind kind, 
 /* The largest strain / threshold over the intact elements at x (a value
    >= 1 means something is due to break), and the element attaining it. */
 PetscErrorCode FNFractureCriticalRatio(FNFracture fracture, const PetscReal *x, PetscReal *ratio, FNElementKind *kind, PetscInt *element);
+/* Break location. A path of states x(s), s in [0, 1] from the last
+   equilibrium to a predicted one (linear in s, so the critical ratio
+   along it is cheap to evaluate): state_at gives x at s. */
+typedef PetscErrorCode (*FNFracturePath)(void *ctx, PetscReal s, const PetscReal **x);
+/* Where the critical ratio first passes 1 + locate_rtol along the path, *s
+   is found by bisection (no solves) where it is 1 + locate_rtol/2, at least
+   smallest; *shortened says whether *s < 1. Most first breaks are then
+   located by a single solve. */
+PetscErrorCode FNFractureLocateOnPath(FNFracture fracture, FNFracturePath state_at, void *ctx, PetscReal smallest, PetscReal *s, PetscBool *shortened);
+/* The strain step that brings the critical ratio from ratio, rising at
+   slope per unit strain, to just above 1, within [smallest, largest]. */
+PetscReal FNFractureAimBySlope(FNFracture fracture, PetscReal ratio, PetscReal slope, PetscReal smallest, PetscReal largest);
 /* Breaks what is over threshold at x, the most overstretched first: all of
    it, at most max_count, or one under the weakest-first rule; records the
    network strain and stress; *n_broken how many. */

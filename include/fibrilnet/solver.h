@@ -1,29 +1,11 @@
-/* The quasi-static solver: a Newton solve (PETSc SNES) of the energy over the
-   free nodes at each strain increment, preconditioned by a lagged CHOLMOD
-   factorisation, with step control along the ramp. */
+/* The quasi-static ramp: an equilibrium solve (fibrilnet/equilibrium.h) at
+   each strain increment, with step control along the strain path, break
+   location and avalanches. */
 #pragma once
 #include <petsc.h>
 #include "fibrilnet/energy.h"
+#include "fibrilnet/equilibrium.h"
 #include "fibrilnet/fracture.h"
-
-/* A PCSHELL holding a CHOLMOD Cholesky factor of the operator (+ β I). The
-   factor is kept (lagged) across Newton iterations and increments and redone
-   only when FNCholmodRequestRefactor() asked for it or the pattern changed;
-   when the matrix is not positive definite (floating pieces, buckling) the
-   factorisation is retried with a growing diagonal shift β. */
-typedef struct _p_FNCholmod *FNCholmod;
-PetscErrorCode               FNCholmodCreate(PC pc, FNCholmod *chol);
-PetscErrorCode               FNCholmodRequestRefactor(FNCholmod chol);
-/* Reports a linear solve's CG iterations (and whether it failed); decides
-   whether the next set-up refactors: when this solve cost more than the
-   average solve since the last factorisation, the factorisation counted in. */
-PetscErrorCode FNCholmodSolveDone(FNCholmod chol, PetscInt its, PetscBool failed);
-/* its > 0: refactor when a solve needs more than its iterations instead. */
-PetscErrorCode FNCholmodSetRefactorIterations(FNCholmod chol, PetscInt its);
-/* Whether the next set-up with matrix P will factor it (so P must be current). */
-PetscErrorCode FNCholmodRefactorPending(FNCholmod chol, Mat P, PetscBool *pending);
-/* Factorisations done, time in them (s), the shift of the current factor. */
-PetscErrorCode FNCholmodGetStats(FNCholmod chol, PetscInt *factorizations, PetscReal *seconds, PetscReal *shift);
 
 /* One row of the stress-strain curve: an equilibrium state. */
 typedef struct {
@@ -36,6 +18,7 @@ typedef struct {
   PetscReal seconds;                          /* since the ramp started */
   PetscReal progress;                         /* fraction of the strain path done */
   PetscInt  broken_links, broken_segments;    /* so far, when breaking is on */
+  PetscReal lowest_curvature;                 /* N/m: the Hessian's lowest eigenvalue found (0: not checked) */
 } FNRampRow;
 
 /* What a run to failure reports (the peak and work over every row so far). */
@@ -48,6 +31,10 @@ typedef struct {
      largest |g|/g0 among them */
   PetscInt  stalls_accepted;
   PetscReal worst_stall;
+  /* saddles left along their negative curvature, equilibria kept although
+     their lowest curvature stayed negative, and the lowest curvature of all */
+  PetscInt  saddles_left, saddles_kept;
+  PetscReal lowest_curvature;
 } FNRampSummary;
 
 typedef struct _p_FNRamp *FNRamp;

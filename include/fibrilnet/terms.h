@@ -56,8 +56,22 @@ struct _p_FNTerm {
      terms that cannot break. */
   const PetscBool *broken;
   PetscInt         broken_group;
-  void            *data;
+  /* When not NULL, energy, gradient and Hessian cover only these n_subset
+     elements (a local relaxation's region, see FNEnergySetRegion()). */
+  const PetscInt *subset;
+  PetscInt        n_subset;
+  void           *data;
 };
+
+/* The elements an evaluation covers: the k-th of FNTermCount(). */
+static inline PetscInt FNTermCount(FNTerm term)
+{
+  return term->subset ? term->n_subset : term->n_elements;
+}
+static inline PetscInt FNTermElement(FNTerm term, PetscInt k)
+{
+  return term->subset ? term->subset[k] : k;
+}
 
 /* Registered terms, in the order they are evaluated and reported. */
 PetscErrorCode FNTermNames(PetscInt *n, const char *const **names);

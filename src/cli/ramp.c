@@ -24,7 +24,7 @@ static PetscErrorCode WriteCurve(FILE *f, const void *ctx)
   PetscCall(FNTermNames(&n_names, &names));
   fprintf(f, "strain,stress");
   for (PetscInt i = 0; i < n_names; i++) fprintf(f, ",energy_%s", names[i]);
-  fprintf(f, ",energy_total,fibril_energy_fraction,newton_its,linear_its,factorizations,gradient_norm,relative_gradient,seconds%s\n", out->fracture ? ",broken_links,broken_segments" : "");
+  fprintf(f, ",energy_total,fibril_energy_fraction,newton_its,linear_its,factorizations,gradient_norm,relative_gradient,seconds%s,lowest_curvature\n", out->fracture ? ",broken_links,broken_segments" : "");
   for (PetscInt r = 0; r < out->n_rows; r++) {
     const FNRampRow *row = &out->rows[r];
     fprintf(f, "%.10g,%.10g", (double)row->strain, (double)row->stress);
@@ -35,7 +35,7 @@ static PetscErrorCode WriteCurve(FILE *f, const void *ctx)
     fprintf(f, ",%.10g,%.6g,%" PetscInt_FMT ",%" PetscInt_FMT ",%" PetscInt_FMT ",%.4g,%.4g,%.4g", (double)row->energy, (double)row->fibril_fraction, row->newton_its, row->linear_its, row->factorizations, (double)row->gradient_norm,
             (double)row->relative_gradient, (double)row->seconds);
     if (out->fracture) fprintf(f, ",%" PetscInt_FMT ",%" PetscInt_FMT, row->broken_links, row->broken_segments);
-    fprintf(f, "\n");
+    fprintf(f, ",%.6g\n", (double)row->lowest_curvature);
   }
   PetscFunctionReturn(0);
 }
@@ -159,6 +159,8 @@ PetscErrorCode FNCommandRamp(void)
   if (!help) {
     FNRampSummary s;
     PetscCall(FNRampGetSummary(ramp, &s));
+    if (s.saddles_left || s.saddles_kept)
+      PetscCall(PetscPrintf(PETSC_COMM_WORLD, "note: %" PetscInt_FMT " saddle points were left along their negative curvature; %" PetscInt_FMT " equilibria kept a negative lowest curvature (column lowest_curvature of curve.csv)\n", s.saddles_left, s.saddles_kept));
     if (s.stalls_accepted)
       PetscCall(PetscPrintf(PETSC_COMM_WORLD, "note: %" PetscInt_FMT " equilibria were accepted where Newton stalled short of -ramp_rtol, with |g|/g0 up to %.3g (within -ramp_stall_rtol; column relative_gradient of curve.csv)\n", s.stalls_accepted,
                             (double)s.worst_stall));

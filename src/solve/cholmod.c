@@ -7,6 +7,13 @@
 #include "fibrilnet/solver.h"
 #include <cholmod.h>
 
+/* CHOLMOD is called with int indices on PetscInt arrays, real scalars. */
+_Static_assert(sizeof(PetscInt) == sizeof(int), "fibrilnet's CHOLMOD calls need 32-bit PetscInt");
+_Static_assert(sizeof(PetscScalar) == sizeof(double), "fibrilnet's CHOLMOD calls need real double scalars");
+
+/* OpenBLAS's thread count, where OpenBLAS is the BLAS (weak: any BLAS links). */
+extern void openblas_set_num_threads(int) __attribute__((weak));
+
 /* -log_view events: analysis, factorisation (all attempts), solves. */
 static PetscLogEvent event_analyse = -1, event_factor, event_solve;
 
@@ -24,8 +31,9 @@ struct _p_FNCholmod {
      CG iterations since the newest factor. */
   PetscReal factor_cost;
   PetscInt  solves_since, its_since;
-  PetscInt  refactor_its; /* > 0: refactor past this many iterations instead */
-  PetscReal shift_min;    /* smallest shift, relative to the mean diagonal */
+  PetscInt  refactor_its;   /* > 0: refactor past this many iterations instead */
+  PetscReal shift_min;      /* smallest shift, relative to the mean diagonal */
+  PetscInt  factor_threads; /* BLAS threads during a factorisation */
 };
 
 /* The symmetric SeqAIJ matrix as CHOLMOD's CSC (the same arrays: CSR of a
@@ -107,10 +115,20 @@ static PetscErrorCode SetUp(PC pc)
   PetscCall(VecGetSize(diagonal, &n));
   PetscCall(VecDestroy(&diagonal));
   mean_diagonal = n ? PetscAbsReal(mean_diagonal) / n : 1;
+  PetscCheck(!PetscIsInfOrNanReal(mean_diagonal), PETSC_COMM_SELF, PETSC_ERR_FP, "The Hessian to factor has a non-finite diagonal (nodes too close together?)");
+  {
+    PetscReal norm;
+    PetscCall(MatNorm(A, NORM_FROBENIUS, &norm));
+    PetscCheck(!PetscIsInfOrNanReal(norm), PETSC_COMM_SELF, PETSC_ERR_FP, "The Hessian to factor has non-finite entries");
+  }
   PetscCall(Wrap(A, &S));
   /* Try the previous shift reduced, so a shift is dropped once no longer needed. */
   chol->shift = chol->shift > 1e-10 ? chol->shift / 10 : 0;
   chol->shift = PetscMax(chol->shift, chol->shift_min);
+  /* The factorisation's BLAS-3 kernels gain from a second thread (1.5x at
+     1500 fibrils, bench/factor); the memory-bound solves do not, and an
+     OpenBLAS thread left running busy-waits beside them. */
+  if (openblas_set_num_threads && chol->factor_threads > 1) openblas_set_num_threads((int)chol->factor_threads);
   for (;;) {
     double beta[2] = {chol->shift * mean_diagonal, 0};
     int    ok      = cholmod_factorize_p(&S, beta, NULL, 0, chol->factor, &chol->common);
@@ -120,6 +138,7 @@ static PetscErrorCode SetUp(PC pc)
     chol->shift = chol->shift > 0 ? 10 * chol->shift : 1e-10;
     PetscCall(PetscInfo(pc, "Hessian not positive definite: refactoring with a shift of %g of the mean diagonal\n", (double)chol->shift));
   }
+  if (openblas_set_num_threads && chol->factor_threads > 1) openblas_set_num_threads(1);
   PetscCall(PetscLogEventEnd(event_factor, pc, 0, 0, 0));
   chol->refactor     = PETSC_FALSE;
   chol->solves_since = 0;
@@ -129,16 +148,15 @@ static PetscErrorCode SetUp(PC pc)
   PetscFunctionReturn(0);
 }
 
-static PetscErrorCode Apply(PC pc, Vec b, Vec x)
+PetscErrorCode FNCholmodApply(FNCholmod chol, Vec b, Vec x)
 {
-  FNCholmod          chol;
   cholmod_dense      B;
   const PetscScalar *rhs;
   PetscScalar       *out;
   PetscInt           n;
 
   PetscFunctionBeginUser;
-  PetscCall(PCShellGetContext(pc, &chol));
+  PetscCheck(chol->factor, PETSC_COMM_SELF, PETSC_ERR_ORDER, "The CHOLMOD preconditioner has no factor yet");
   PetscCall(VecGetLocalSize(b, &n));
   PetscCall(VecGetArrayRead(b, &rhs));
   PetscCall(PetscMemzero(&B, sizeof(B)));
@@ -149,13 +167,30 @@ static PetscErrorCode Apply(PC pc, Vec b, Vec x)
   B.x     = (void *)rhs;
   B.xtype = CHOLMOD_REAL;
   B.dtype = CHOLMOD_DOUBLE;
-  PetscCall(PetscLogEventBegin(event_solve, pc, 0, 0, 0));
+  PetscCall(PetscLogEventBegin(event_solve, 0, 0, 0, 0));
   PetscCheck(cholmod_solve2(CHOLMOD_A, chol->factor, &B, NULL, &chol->x, NULL, &chol->y, &chol->e, &chol->common), PETSC_COMM_SELF, PETSC_ERR_LIB, "CHOLMOD solve failed (status %d)", chol->common.status);
-  PetscCall(PetscLogEventEnd(event_solve, pc, 0, 0, 0));
+  PetscCall(PetscLogEventEnd(event_solve, 0, 0, 0, 0));
   PetscCall(VecRestoreArrayRead(b, &rhs));
   PetscCall(VecGetArrayWrite(x, &out));
   PetscCall(PetscArraycpy(out, (const PetscScalar *)chol->x->x, n));
   PetscCall(VecRestoreArrayWrite(x, &out));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNCholmodHasFactor(FNCholmod chol, PetscBool *has)
+{
+  PetscFunctionBeginUser;
+  *has = (PetscBool)(chol->factor && chol->factorizations > 0);
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode Apply(PC pc, Vec b, Vec x)
+{
+  FNCholmod chol;
+
+  PetscFunctionBeginUser;
+  PetscCall(PCShellGetContext(pc, &chol));
+  PetscCall(FNCholmodApply(chol, b, x));
   PetscFunctionReturn(0);
 }
 
@@ -190,7 +225,13 @@ PetscErrorCode FNCholmodCreate(PC pc, FNCholmod *chol_out)
   cholmod_start(&chol->common);
   chol->common.print                      = 0; /* statuses are checked here, not printed */
   chol->common.quick_return_if_not_posdef = 1;
-  chol->refactor                          = PETSC_TRUE;
+  /* The better of AMD (small or sparse networks) and CHOLMOD's nested
+     dissection, which at 1500 fibrils makes 8 % fewer flops than METIS's
+     (bench/factor). */
+  chol->common.nmethods           = 2;
+  chol->common.method[0].ordering = CHOLMOD_AMD;
+  chol->common.method[1].ordering = CHOLMOD_NESDIS;
+  chol->refactor                  = PETSC_TRUE;
   /* A piece the crack has nearly freed (held by one contact or hinge) makes
      the convex part singular to round-off, and P⁻¹g huge on it, so the step
      cap then stalls Newton; a floor on the shift keeps P⁻¹ bounded there
@@ -199,6 +240,15 @@ PetscErrorCode FNCholmodCreate(PC pc, FNCholmod *chol_out)
   chol->shift_min = 1e-4;
   PetscCall(PetscOptionsGetReal(NULL, NULL, "-cholmod_shift_min", &chol->shift_min, NULL));
   PetscCheck(chol->shift_min >= 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-cholmod_shift_min %g: expected a shift >= 0", (double)chol->shift_min);
+  {
+    PetscMPIInt size;
+    /* Two threads when this process has the machine's cores to itself; one
+       per rank when MPI ranks share them. */
+    PetscCallMPI(MPI_Comm_size(PETSC_COMM_WORLD, &size));
+    chol->factor_threads = size > 1 ? 1 : 2;
+    PetscCall(PetscOptionsGetInt(NULL, NULL, "-cholmod_factor_threads", &chol->factor_threads, NULL));
+    PetscCheck(chol->factor_threads >= 1, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-cholmod_factor_threads %" PetscInt_FMT ": expected at least 1", chol->factor_threads);
+  }
   PetscCall(PCSetType(pc, PCSHELL));
   PetscCall(PCShellSetName(pc, "CHOLMOD Cholesky, lagged, shifted when not positive definite"));
   PetscCall(PCShellSetContext(pc, chol));

@@ -55,6 +55,12 @@ PetscErrorCode FNEnergyCreate(FNNetwork net, FNEnergy *energy)
   PetscFunctionReturn(0);
 }
 
+static int CompareInt(const void *a, const void *b)
+{
+  const PetscInt x = *(const PetscInt *)a, y = *(const PetscInt *)b;
+  return x < y ? -1 : x > y;
+}
+
 /* The element offsets (redone whenever the elements change) and the node
    rows (kept while they still hold every element's blocks, so the pattern
    only grows during a run and the Mats keep it, see BuildPattern()). */
@@ -79,6 +85,7 @@ PetscErrorCode FNEnergyDestroy(FNEnergy *energy)
 {
   PetscFunctionBeginUser;
   if (!*energy) PetscFunctionReturn(0);
+  PetscCall(FNEnergySetRegion(*energy, 0, NULL));
   PetscCall(FreeRows(*energy));
   PetscCall(MatDestroy(&(*energy)->H));
   PetscCall(MatDestroy(&(*energy)->H_convex));
@@ -99,6 +106,48 @@ PetscErrorCode FNEnergySetPrescribed(FNEnergy e, const PetscBool *prescribed)
   PetscFunctionReturn(0);
 }
 
+/* The elements of term t that touch the region. */
+static PetscErrorCode SelectSubset(FNEnergy e, PetscInt t)
+{
+  const FNTerm term = e->term[t];
+  PetscInt     n    = 0;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscFree(e->subset[t]));
+  PetscCall(PetscMalloc1(PetscMax(term->n_elements, 1), &e->subset[t]));
+  for (PetscInt el = 0; el < term->n_elements; el++)
+    for (PetscInt a = 0; a < term->npe; a++)
+      if (e->in_region[term->element[el * term->npe + a]]) {
+        e->subset[t][n++] = el;
+        break;
+      }
+  term->subset   = e->subset[t];
+  term->n_subset = n;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNEnergySetRegion(FNEnergy e, PetscInt n, const PetscInt free_nodes[])
+{
+  PetscFunctionBeginUser;
+  if (!n) {
+    for (PetscInt t = 0; t < e->n_terms; t++) {
+      PetscCall(PetscFree(e->subset[t]));
+      e->term[t]->subset   = NULL;
+      e->term[t]->n_subset = 0;
+    }
+    PetscCall(PetscFree(e->in_region));
+    PetscFunctionReturn(0);
+  }
+  if (!e->in_region) PetscCall(PetscMalloc1(e->net->n_nodes, &e->in_region));
+  PetscCall(PetscArrayzero(e->in_region, e->net->n_nodes));
+  for (PetscInt node = 0; node < e->net->n_nodes; node++) {
+    const PetscInt f = e->dof[node];
+    if (f >= 0 && bsearch(&f, free_nodes, (size_t)n, sizeof(PetscInt), CompareInt)) e->in_region[node] = PETSC_TRUE;
+  }
+  for (PetscInt t = 0; t < e->n_terms; t++) PetscCall(SelectSubset(e, t));
+  PetscFunctionReturn(0);
+}
+
 static PetscErrorCode UpdateTerms(FNEnergy e, const PetscReal *x)
 {
   PetscFunctionBeginUser;
@@ -107,6 +156,8 @@ static PetscErrorCode UpdateTerms(FNEnergy e, const PetscReal *x)
     if (!e->term[t]->ops.update) continue;
     PetscCall(e->term[t]->ops.update(e->term[t], x, &changed));
     if (changed) e->pattern_valid = PETSC_FALSE;
+    /* New elements (a rebuilt pair list): the region's subset again. */
+    if (changed && e->in_region) PetscCall(SelectSubset(e, t));
   }
   PetscFunctionReturn(0);
 }
@@ -126,12 +177,6 @@ PetscErrorCode FNEnergyEvaluate(FNEnergy e, const PetscReal *x, PetscReal term_e
   }
   PetscCall(PetscLogEventEnd(event_energy, 0, 0, 0, 0));
   PetscFunctionReturn(0);
-}
-
-static int CompareInt(const void *a, const void *b)
-{
-  const PetscInt x = *(const PetscInt *)a, y = *(const PetscInt *)b;
-  return x < y ? -1 : x > y;
 }
 
 /* Node rows: every free node with itself, with each free node it shares an
@@ -286,15 +331,12 @@ static PetscErrorCode BuildPattern(FNEnergy e)
   PetscFunctionReturn(0);
 }
 
-static PetscErrorCode Assemble(FNEnergy e, const PetscReal *x, PetscBool convex, Mat M)
+/* Adds every evaluated element's Hessian (or its convex part) into values. */
+static PetscErrorCode AddValues(FNEnergy e, const PetscReal *x, PetscBool convex, PetscScalar *values)
 {
-  PetscScalar    *values;
   FNHessianTarget target;
 
   PetscFunctionBeginUser;
-  PetscCall(PetscLogEventBegin(convex ? event_convex : event_hessian, 0, 0, 0, 0));
-  PetscCall(MatSeqAIJGetArrayWrite(M, &values));
-  PetscCall(PetscArrayzero(values, 9 * e->row_start[e->n_free]));
   target.stride = e->stride;
   target.values = values;
   target.convex = convex;
@@ -304,8 +346,40 @@ static PetscErrorCode Assemble(FNEnergy e, const PetscReal *x, PetscBool convex,
     target.base    = e->base[t];
     PetscCall(e->term[t]->ops.hessian(e->term[t], x, &target));
   }
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode Assemble(FNEnergy e, const PetscReal *x, PetscBool convex, Mat M)
+{
+  PetscScalar *values;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(convex ? event_convex : event_hessian, 0, 0, 0, 0));
+  PetscCall(MatSeqAIJGetArrayWrite(M, &values));
+  PetscCall(PetscArrayzero(values, 9 * e->row_start[e->n_free]));
+  PetscCall(AddValues(e, x, convex, values));
   PetscCall(MatSeqAIJRestoreArrayWrite(M, &values));
   PetscCall(PetscLogEventEnd(convex ? event_convex : event_hessian, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNEnergyHessianPattern(FNEnergy e, const PetscReal *x, PetscInt *n_values)
+{
+  PetscFunctionBeginUser;
+  PetscCall(UpdateTerms(e, x));
+  if (!e->pattern_valid) PetscCall(BuildPattern(e));
+  *n_values = 9 * e->row_start[e->n_free];
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNEnergyAddHessianValues(FNEnergy e, const PetscReal *x, PetscScalar values[])
+{
+  PetscFunctionBeginUser;
+  PetscCall(UpdateTerms(e, x));
+  PetscCheck(e->pattern_valid, PETSC_COMM_SELF, PETSC_ERR_ORDER, "The Hessian pattern is out of date: call FNEnergyHessianPattern() first");
+  PetscCall(PetscLogEventBegin(event_hessian, 0, 0, 0, 0));
+  PetscCall(AddValues(e, x, PETSC_FALSE, values));
+  PetscCall(PetscLogEventEnd(event_hessian, 0, 0, 0, 0));
   PetscFunctionReturn(0);
 }
 

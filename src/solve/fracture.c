@@ -217,6 +217,37 @@ PetscErrorCode FNFractureCriticalRatio(FNFracture f, const PetscReal *x, PetscRe
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode FNFractureLocateOnPath(FNFracture f, FNFracturePath state_at, void *ctx, PetscReal smallest, PetscReal *s, PetscBool *shortened)
+{
+  const PetscReal aim = 1 + 0.5 * f->locate_rtol;
+  const PetscReal *x;
+  PetscReal        r, low = 0, high = 1;
+
+  PetscFunctionBeginUser;
+  *s         = 1;
+  *shortened = PETSC_FALSE;
+  if (f->locate_rtol <= 0) PetscFunctionReturn(0);
+  PetscCall(state_at(ctx, 1, &x));
+  PetscCall(FNFractureCriticalRatio(f, x, &r, NULL, NULL));
+  if (r <= 1 + f->locate_rtol || smallest >= 1) PetscFunctionReturn(0);
+  for (PetscInt k = 0; k < 40 && high - low > 1e-4 * high; k++) {
+    const PetscReal mid = 0.5 * (low + high);
+    PetscCall(state_at(ctx, mid, &x));
+    PetscCall(FNFractureCriticalRatio(f, x, &r, NULL, NULL));
+    if (r > aim) high = mid;
+    else low = mid;
+  }
+  *s         = PetscMax(high, smallest);
+  *shortened = PETSC_TRUE;
+  PetscFunctionReturn(0);
+}
+
+PetscReal FNFractureAimBySlope(FNFracture f, PetscReal ratio, PetscReal slope, PetscReal smallest, PetscReal largest)
+{
+  const PetscReal aim = slope > 0 ? (1 + 0.5 * f->locate_rtol - ratio) / slope : largest;
+  return PetscMin(PetscMax(aim, smallest), largest);
+}
+
 static PetscErrorCode Record(FNFracture f, FNElementKind kind, PetscInt e, PetscReal element_strain, PetscReal threshold, PetscReal strain, PetscReal stress)
 {
   const FNNetwork net = f->net;

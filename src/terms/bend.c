@@ -39,7 +39,8 @@ static PetscErrorCode Energy(FNTerm term, const PetscReal *x, PetscReal *energy,
   PetscReal       sum = 0;
 
   PetscFunctionBeginUser;
-  for (PetscInt e = 0; e < term->n_elements; e++) {
+  for (PetscInt k = 0; k < FNTermCount(term); k++) {
+    const PetscInt  e    = FNTermElement(term, k);
     const PetscInt *node = &term->element[3 * e];
     Angle           t;
 
@@ -60,9 +61,10 @@ static PetscErrorCode Hessian(FNTerm term, const PetscReal *x, const FNHessianTa
   PetscReal       local[81];
 
   PetscFunctionBeginUser;
-  for (PetscInt e = 0; e < term->n_elements; e++) {
-    Angle     t;
-    PetscReal h[2][2][3][3]; /* ∂²c/∂s∂t for s, t in {u, v} */
+  for (PetscInt k = 0; k < FNTermCount(term); k++) {
+    const PetscInt e = FNTermElement(term, k);
+    Angle          t;
+    PetscReal      h[2][2][3][3]; /* ∂²c/∂s∂t for s, t in {u, v} */
 
     if (FNTermElementBroken(term, e)) continue;
     PetscCall(ComputeAngle(x, &term->element[3 * e], &t));

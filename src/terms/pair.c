@@ -8,8 +8,8 @@ PetscErrorCode FNPairTermEnergy(FNTerm term, const PetscReal *x, PetscReal *ener
   PetscReal         sum  = 0;
 
   PetscFunctionBeginUser;
-  for (PetscInt e = 0; e < term->n_elements; e++) {
-    const PetscInt p = term->element[2 * e], q = term->element[2 * e + 1];
+  for (PetscInt k = 0; k < FNTermCount(term); k++) {
+    const PetscInt e = FNTermElement(term, k), p = term->element[2 * e], q = term->element[2 * e + 1];
     PetscReal      d[3], r, phi, dphi, d2phi;
 
     if (FNTermElementBroken(term, e)) continue;
@@ -28,8 +28,9 @@ PetscErrorCode FNPairTermHessian(FNTerm term, const PetscReal *x, const FNHessia
   PetscReal         local[36];
 
   PetscFunctionBeginUser;
-  for (PetscInt e = 0; e < term->n_elements; e++) {
-    PetscReal d[3], r, phi, dphi, d2phi;
+  for (PetscInt k = 0; k < FNTermCount(term); k++) {
+    const PetscInt e = FNTermElement(term, k);
+    PetscReal      d[3], r, phi, dphi, d2phi;
 
     if (FNTermElementBroken(term, e)) continue;
     PetscCall(FNSeparation(x, term->element[2 * e], term->element[2 * e + 1], d, &r));

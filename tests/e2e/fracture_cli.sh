@@ -16,7 +16,7 @@ breaking="-strain_max 0.4 -strain_step 0.04 -break_link_strain 0.1 -break_disord
 # shellcheck disable=SC2086
 if "$bin" ramp $scene $breaking -out "$tmp/ramp" > "$tmp/log" 2> "$tmp/err"; then echo "ok fracture_ramp_runs"; else echo "not ok fracture_ramp_runs: $(head -c 300 "$tmp/err")"; fi
 if grep -q "^failed: strength sigma_c [0-9.]* MPa at strain" "$tmp/log" && grep -q "ramp completed: the sample failed" "$tmp/log"; then echo "ok fracture_reports_failure_and_strength"; else echo "not ok fracture_reports_failure_and_strength: $(tail -2 "$tmp/log")"; fi
-if head -1 "$tmp/ramp/curve.csv" | grep -q ',broken_links,broken_segments$'; then echo "ok fracture_curve_has_broken_columns"; else echo "not ok fracture_curve_has_broken_columns: $(head -1 "$tmp/ramp/curve.csv")"; fi
+if head -1 "$tmp/ramp/curve.csv" | grep -q ',broken_links,broken_segments,'; then echo "ok fracture_curve_has_broken_columns"; else echo "not ok fracture_curve_has_broken_columns: $(head -1 "$tmp/ramp/curve.csv")"; fi
 breaks=$(($(wc -l < "$tmp/ramp/breaks.csv") - 1))
 summary_breaks=$(awk -F, 'NR == 2 {print $5 + $6}' "$tmp/ramp/fracture.csv")
 if [ "$breaks" -gt 0 ] && [ "$breaks" -eq "$summary_breaks" ]; then echo "ok fracture_breaks_file_lists_every_break"; else echo "not ok fracture_breaks_file_lists_every_break: $breaks rows, summary says $summary_breaks"; fi

@@ -1,0 +1,113 @@
+/* The equilibrium at prescribed grips: the energy minimised over the free
+   nodes by Newton's method (PETSc SNES), with a lagged CHOLMOD factor as
+   CG's preconditioner, a line search that relaxes the few nodes where a
+   step leaves its quadratic model (nonlinear elimination), and a check that
+   the state reached is a minimum, not a saddle. */
+#pragma once
+#include <petsc.h>
+#include "fibrilnet/energy.h"
+
+/* A PCSHELL holding a CHOLMOD Cholesky factor of the operator (+ β I). The
+   factor is kept (lagged) across Newton iterations and increments and redone
+   only when FNCholmodRequestRefactor() asked for it or the pattern changed;
+   when the matrix is not positive definite (floating pieces, buckling) the
+   factorisation is retried with a growing diagonal shift β. */
+typedef struct _p_FNCholmod *FNCholmod;
+PetscErrorCode               FNCholmodCreate(PC pc, FNCholmod *chol);
+PetscErrorCode               FNCholmodRequestRefactor(FNCholmod chol);
+/* Reports a linear solve's CG iterations (and whether it failed); decides
+   whether the next set-up refactors: when this solve cost more than the
+   average solve since the last factorisation, the factorisation counted in. */
+PetscErrorCode FNCholmodSolveDone(FNCholmod chol, PetscInt its, PetscBool failed);
+/* its > 0: refactor when a solve needs more than its iterations instead. */
+PetscErrorCode FNCholmodSetRefactorIterations(FNCholmod chol, PetscInt its);
+/* Whether the next set-up with matrix P will factor it (so P must be current). */
+PetscErrorCode FNCholmodRefactorPending(FNCholmod chol, Mat P, PetscBool *pending);
+/* Whether a factor exists (none before the first linear solve). */
+PetscErrorCode FNCholmodHasFactor(FNCholmod chol, PetscBool *has);
+/* x = the current factor's solve of b. */
+PetscErrorCode FNCholmodApply(FNCholmod chol, Vec b, Vec x);
+/* Factorisations done, time in them (s), the shift of the current factor. */
+PetscErrorCode FNCholmodGetStats(FNCholmod chol, PetscInt *factorizations, PetscReal *seconds, PetscReal *shift);
+
+/* Local relaxation (nonlinear elimination): the energy minimised over a
+   region of free nodes while every other node is held. */
+typedef struct _p_FNRelax *FNRelax;
+typedef struct {
+  PetscInt  iterations, factorizations;
+  PetscReal initial_gradient_norm, gradient_norm; /* over the region */
+  PetscReal energy_change;                        /* of the whole network */
+} FNRelaxResult;
+/* x: the full positions (3 per node) that evaluations read, shared with the
+   caller, whose prescribed nodes the caller keeps current. */
+PetscErrorCode FNRelaxCreate(FNEnergy energy, PetscReal *x, FNRelax *relax);
+PetscErrorCode FNRelaxDestroy(FNRelax *relax);
+/* The fewest free nodes that hold `fraction` of |g|² (g over free nodes),
+   grown by `layers` of neighbours; *n = 0 when that core would pass
+   max_nodes. region[] (n_free long) gets sorted free-node indices. */
+PetscErrorCode FNRelaxSelectRegion(FNRelax relax, const PetscScalar *g, PetscReal fraction, PetscInt max_nodes, PetscInt layers, PetscInt *n, PetscInt region[]);
+/* Relaxes the region's nodes in u (free-node unknowns, overwritten) until
+   their gradient norm is at most gtol, or max_it iterations; no node moves
+   more than cap per iteration. */
+PetscErrorCode FNRelaxSolve(FNRelax relax, PetscInt n, const PetscInt region[], PetscScalar *u, PetscReal gtol, PetscInt max_it, PetscReal cap, FNRelaxResult *result);
+
+/* The line search "fibrilnet" (SNESLINESEARCHFIBRILNET): Armijo on the
+   energy while its change is resolvable, on |g| below round-off; a per-node
+   cap on the step; where the whole step fails, the nodes that left its
+   quadratic model are relaxed alone before anything is cut. */
+#define SNESLINESEARCHFIBRILNET "fibrilnet"
+PetscErrorCode FNLineSearchRegister(void);
+/* The relaxation to use (NULL: none), the CHOLMOD factor for the
+   preconditioned gradient (NULL: the KSP's PC) and the size beyond which no
+   cap grows. */
+PetscErrorCode FNLineSearchSetRelax(SNESLineSearch ls, FNRelax relax, FNCholmod chol, PetscReal box_size);
+/* At the start of a solve: the cap back to -snes_linesearch_max_displacement,
+   and the gradient norm below which relaxing is pointless. */
+PetscErrorCode FNLineSearchStartSolve(SNESLineSearch ls, PetscReal gradient_floor);
+/* Relaxations tried and accepted, and their iterations, since creation. */
+PetscErrorCode FNLineSearchGetStats(SNESLineSearch ls, PetscInt *tried, PetscInt *accepted, PetscInt *iterations);
+
+/* The lowest curvature of the energy: the smallest eigenvalue of a Hessian
+   over free nodes, by LOBPCG preconditioned with a CHOLMOD factor (may be
+   NULL), each call starting from the previous call's eigenvector. */
+typedef struct _p_FNStability *FNStability;
+PetscErrorCode FNStabilityCreate(FNCholmod chol, FNStability *stability);
+PetscErrorCode FNStabilityDestroy(FNStability *stability);
+/* *lambda (N/m, per unit displacement) and its eigenvector v (may be NULL). */
+PetscErrorCode FNStabilityLowest(FNStability stability, Mat H, PetscReal *lambda, Vec v, PetscInt *its);
+
+/* The outcome of one equilibrium solve. */
+typedef struct {
+  PetscBool           converged;
+  SNESConvergedReason reason; /* SNES's, for messages */
+  PetscBool           stall;  /* converged: a stall accepted within -ramp_stall_rtol */
+  PetscInt            newton_its, linear_its;
+  PetscReal           gradient_norm;    /* |g| at the end (µN) */
+  PetscReal           lowest_curvature; /* N/m; 0 when not checked */
+  PetscBool           saddle;           /* the lowest curvature is negative: left as a saddle */
+  PetscInt            escapes;          /* saddles left along their negative curvature */
+  char                stuck[160];       /* not converged: where the residual sits (nodes, fibrils) */
+} FNEquilibriumOutcome;
+
+typedef struct _p_FNEquilibrium *FNEquilibrium;
+/* Reads -ramp_rtol, -ramp_atol, -ramp_stall_rtol, -ramp_refactor_its,
+   -ramp_stability and the solver's -snes_*, -ksp_*, -pc_* options. x: the
+   full positions (3 per node), shared with the caller, who sets the
+   prescribed nodes' entries; the energy's prescribed nodes must be set. */
+PetscErrorCode FNEquilibriumCreate(FNEnergy energy, PetscReal *x, FNEquilibrium *eq);
+PetscErrorCode FNEquilibriumDestroy(FNEquilibrium *eq);
+/* The free-node unknowns the solve starts from and ends at. */
+PetscErrorCode FNEquilibriumGetSolution(FNEquilibrium eq, Vec *u);
+/* u into the free entries of x, and back. */
+PetscErrorCode FNEquilibriumScatter(FNEquilibrium eq, Vec u);
+PetscErrorCode FNEquilibriumGather(FNEquilibrium eq, const PetscReal *full, Vec u);
+/* |g| at u with the current prescribed positions. */
+PetscErrorCode FNEquilibriumGradientNorm(FNEquilibrium eq, Vec u, PetscReal *gnorm);
+/* Newton from the solution vector to |g| <= rtol g0 (or atol), with scale
+   times the -snes_max_it iterations (a re-solve after breaks may need many). */
+PetscErrorCode FNEquilibriumSolve(FNEquilibrium eq, PetscReal g0, PetscInt scale, FNEquilibriumOutcome *outcome);
+/* The next solve starts with a fresh factor. */
+PetscErrorCode FNEquilibriumRequestRefactor(FNEquilibrium eq);
+/* Factorisations so far (0 without the CHOLMOD preconditioner), and the
+   line search's relaxations tried, accepted and their iterations. */
+PetscErrorCode FNEquilibriumGetStats(FNEquilibrium eq, PetscInt *factorizations, PetscInt *relaxations, PetscInt *relaxations_accepted, PetscInt *relax_its);

@@ -1,0 +1,439 @@
+/* The equilibrium at prescribed grips. PETSc's SNES (newtonls) minimises the
+   energy over the free nodes: the gradient is the function, the exact
+   Hessian its Jacobian, the energy its objective. Linear systems are solved
+   by CG preconditioned with a lagged CHOLMOD factor (solve/cholmod.c) of the
+   Hessian's element-wise convex part, which stays positive definite where
+   the Hessian is not; the line search "fibrilnet" (solve/linesearch.c)
+   relaxes the few nodes a step leaves its quadratic model with. A converged
+   state is then checked to be a minimum: the lowest curvature of the
+   Hessian (solve/stability.c); at a saddle the state is moved along its
+   negative curvature and solved again. */
+#include "fibrilnet.h"
+
+struct _p_FNEquilibrium {
+  FNEnergy    energy;
+  PetscReal  *x;        /* full positions, shared with the owner */
+  PetscReal  *gradient; /* all nodes */
+  SNES        snes;
+  FNCholmod   chol; /* NULL when the user chose another -pc_type */
+  FNRelax     relax;
+  FNStability stability; /* NULL: -ramp_stability false */
+  Vec         u, v, u_try;
+  PetscReal   g0, rtol, atol, stall_rtol;
+  PetscReal   checkpoint_gnorm; /* |g| at the last tenth Newton iteration, for the creep test */
+  PetscInt    refactor_its, max_escapes;
+};
+
+PetscErrorCode FNEquilibriumScatter(FNEquilibrium eq, Vec u)
+{
+  const PetscScalar *a;
+
+  PetscFunctionBeginUser;
+  PetscCall(VecGetArrayRead(u, &a));
+  for (PetscInt n = 0; n < eq->energy->net->n_nodes; n++) {
+    const PetscInt d = eq->energy->dof[n];
+    if (d >= 0)
+      for (PetscInt k = 0; k < 3; k++) eq->x[3 * n + k] = a[3 * d + k];
+  }
+  PetscCall(VecRestoreArrayRead(u, &a));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNEquilibriumGather(FNEquilibrium eq, const PetscReal *full, Vec u)
+{
+  PetscScalar *a;
+
+  PetscFunctionBeginUser;
+  PetscCall(VecGetArrayWrite(u, &a));
+  for (PetscInt n = 0; n < eq->energy->net->n_nodes; n++) {
+    const PetscInt d = eq->energy->dof[n];
+    if (d >= 0)
+      for (PetscInt k = 0; k < 3; k++) a[3 * d + k] = full[3 * n + k];
+  }
+  PetscCall(VecRestoreArrayWrite(u, &a));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode FormObjective(SNES snes, Vec u, PetscReal *E, void *ctx)
+{
+  FNEquilibrium eq = (FNEquilibrium)ctx;
+
+  PetscFunctionBeginUser;
+  PetscCall(FNEquilibriumScatter(eq, u));
+  PetscCall(FNEnergyEvaluate(eq->energy, eq->x, NULL, E, NULL));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode FormGradient(SNES snes, Vec u, Vec g, void *ctx)
+{
+  FNEquilibrium eq = (FNEquilibrium)ctx;
+  PetscReal     E;
+
+  PetscFunctionBeginUser;
+  PetscCall(FNEquilibriumScatter(eq, u));
+  PetscCall(FNEnergyEvaluate(eq->energy, eq->x, NULL, &E, eq->gradient));
+  PetscCall(FNEquilibriumGather(eq, eq->gradient, g));
+  if (PetscIsInfOrNanReal(E)) PetscCall(SNESSetFunctionDomainError(snes));
+  PetscFunctionReturn(0);
+}
+
+/* The exact Hessian, and its element-wise convex part as the matrix the
+   preconditioner is built from, assembled only when it will be factored. */
+static PetscErrorCode FormHessian(SNES snes, Vec u, Mat J, Mat P, void *ctx)
+{
+  FNEquilibrium eq = (FNEquilibrium)ctx;
+  Mat           H, H_convex;
+  PetscBool     needed = PETSC_TRUE;
+
+  PetscFunctionBeginUser;
+  PetscCall(FNEquilibriumScatter(eq, u));
+  PetscCall(FNEnergyHessian(eq->energy, eq->x, &H));
+  if (eq->chol) PetscCall(FNCholmodRefactorPending(eq->chol, P, &needed));
+  if (needed) PetscCall(FNEnergyConvexHessian(eq->energy, eq->x, &H_convex));
+  PetscFunctionReturn(0);
+}
+
+/* After each linear solve: a slow CG asks for a fresh factor. Where CG met
+   negative curvature (the Hessian is indefinite: buckling, compressed
+   contacts, or a mechanism whose curvature is zero to round-off) its iterate
+   so far is kept: a truncated Newton step, a descent direction. Only when
+   that happens at the first iteration does the step become the
+   preconditioned gradient step P⁻¹g (descent, since P is positive definite). */
+static PetscErrorCode PostSolve(KSP ksp, Vec b, Vec x, void *ctx)
+{
+  FNEquilibrium      eq = (FNEquilibrium)ctx;
+  KSPConvergedReason reason;
+  PetscInt           its;
+
+  PetscFunctionBeginUser;
+  PetscCall(KSPGetConvergedReason(ksp, &reason));
+  PetscCall(KSPGetIterationNumber(ksp, &its));
+  if (reason == KSP_DIVERGED_INDEFINITE_MAT && its == 0) {
+    PC pc;
+    PetscCall(KSPGetPC(ksp, &pc));
+    PetscCall(PCApply(pc, b, x));
+    PetscCall(PetscInfo(ksp, "Negative curvature at the first CG iteration: taking the preconditioned gradient step\n"));
+  } else if (reason == KSP_DIVERGED_INDEFINITE_MAT)
+    PetscCall(PetscInfo(ksp, "Negative curvature after %" PetscInt_FMT " CG iterations: taking the truncated Newton step\n", its));
+  if (eq->chol) PetscCall(FNCholmodSolveDone(eq->chol, its, (PetscBool)(reason < 0 && reason != KSP_DIVERGED_INDEFINITE_MAT)));
+  PetscFunctionReturn(0);
+}
+
+/* Converged when |g| <= rtol g0 or |g| <= atol; the energy and the step
+   size are not criteria. Newton that creeps (|g| not halved in ten
+   iterations) once |g| is within -ramp_stall_rtol of g0 is stopped there as
+   a stall, which FNEquilibriumSolve() accepts, rather than left to creep for
+   hundreds of iterations. */
+static PetscErrorCode Converged(SNES snes, PetscInt it, PetscReal xnorm, PetscReal snorm, PetscReal fnorm, SNESConvergedReason *reason, void *ctx)
+{
+  FNEquilibrium eq = (FNEquilibrium)ctx;
+  PetscInt      max_it;
+
+  PetscFunctionBeginUser;
+  PetscCall(SNESGetTolerances(snes, NULL, NULL, NULL, &max_it, NULL));
+  *reason = SNES_CONVERGED_ITERATING;
+  if (PetscIsInfOrNanReal(fnorm)) *reason = SNES_DIVERGED_FNORM_NAN;
+  else if (fnorm <= eq->rtol * eq->g0 || fnorm <= eq->atol) *reason = SNES_CONVERGED_FNORM_ABS;
+  else if (it >= max_it) *reason = SNES_DIVERGED_MAX_IT;
+  else if (it > 0 && it % 10 == 0) {
+    if (fnorm > 0.5 * eq->checkpoint_gnorm && fnorm <= eq->stall_rtol * eq->g0) {
+      PetscCall(PetscInfo(snes, "Newton creeps (|g| %g, %g ten iterations ago): stopped as a stall\n", (double)fnorm, (double)eq->checkpoint_gnorm));
+      *reason = SNES_DIVERGED_MAX_IT;
+    }
+    eq->checkpoint_gnorm = fnorm;
+  } else if (it == 0) eq->checkpoint_gnorm = fnorm;
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode ReadOptions(FNEquilibrium eq)
+{
+  PetscBool stability = PETSC_TRUE;
+
+  PetscFunctionBeginUser;
+  PetscOptionsBegin(PETSC_COMM_WORLD, NULL, "Equilibrium solve", NULL);
+  eq->rtol = 1e-8;
+  PetscCall(PetscOptionsReal("-ramp_rtol", "Converged when |g| <= ramp_rtol * |g0|, g0 the gradient an increment starts from (at least that of a nominal increment)", NULL, eq->rtol, &eq->rtol, NULL));
+  eq->stall_rtol = 1e-5;
+  PetscCall(PetscOptionsReal("-ramp_stall_rtol", "A solve whose line search stalls, that runs out of iterations or creeps (|g| not halved in ten), with |g| <= ramp_stall_rtol * |g0| is accepted as an equilibrium (counted and reported; 0: never)", NULL, eq->stall_rtol, &eq->stall_rtol, NULL));
+  eq->atol = 1e-11;
+  PetscCall(PetscOptionsReal("-ramp_atol", "Converged when |g| <= ramp_atol (uN), whatever g0", NULL, eq->atol, &eq->atol, NULL));
+  eq->refactor_its = 0;
+  PetscCall(PetscOptionsInt("-ramp_refactor_its", "Refactor the CHOLMOD preconditioner when CG needed more iterations than this (0: when a solve costs more than the average solve since the last factorisation, the factorisation included)", NULL, eq->refactor_its, &eq->refactor_its, NULL));
+  PetscCall(PetscOptionsBool("-ramp_stability", "Check that every equilibrium is a minimum (lowest curvature of the Hessian, LOBPCG) and leave saddles along their negative curvature", NULL, stability, &stability, NULL));
+  eq->max_escapes = 5;
+  PetscCall(PetscOptionsInt("-ramp_stability_escapes", "Saddles left per solve before the state is kept as it is (flagged)", NULL, eq->max_escapes, &eq->max_escapes, NULL));
+  PetscOptionsEnd();
+  PetscCheck(eq->rtol > 0 && eq->rtol < 1, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-ramp_rtol %g: expected a number in (0, 1)", (double)eq->rtol);
+  PetscCheck(eq->stall_rtol >= 0 && eq->stall_rtol < 1, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-ramp_stall_rtol %g: expected a number in [0, 1)", (double)eq->stall_rtol);
+  PetscCheck(eq->atol >= 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-ramp_atol %g: expected a number >= 0", (double)eq->atol);
+  PetscCheck(eq->max_escapes >= 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-ramp_stability_escapes %" PetscInt_FMT ": expected a number >= 0", eq->max_escapes);
+  if (!stability) eq->max_escapes = -1; /* no check */
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNEquilibriumCreate(FNEnergy energy, PetscReal *x, FNEquilibrium *eq_out)
+{
+  FNEquilibrium  eq;
+  SNESLineSearch ls;
+  KSP            ksp;
+  PC             pc;
+  Mat            H, H_convex;
+  Vec            r;
+  PCType         type;
+  PetscReal      box_size;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscNew(&eq));
+  eq->energy = energy;
+  eq->x      = x;
+  PetscCall(ReadOptions(eq));
+  PetscCall(PetscMalloc1(3 * energy->net->n_nodes, &eq->gradient));
+  PetscCall(FNEnergyHessian(energy, x, &H));
+  PetscCall(FNEnergyConvexHessian(energy, x, &H_convex));
+  PetscCall(MatCreateVecs(H, &eq->u, &r));
+  PetscCall(VecDuplicate(eq->u, &eq->v));
+  PetscCall(VecDuplicate(eq->u, &eq->u_try));
+  PetscCall(FNEquilibriumGather(eq, x, eq->u));
+  PetscCall(SNESCreate(PETSC_COMM_SELF, &eq->snes));
+  PetscCall(SNESSetType(eq->snes, SNESNEWTONLS));
+  PetscCall(SNESSetObjective(eq->snes, FormObjective, eq));
+  PetscCall(SNESSetFunction(eq->snes, r, FormGradient, eq));
+  PetscCall(SNESSetJacobian(eq->snes, H, H_convex, FormHessian, eq));
+  PetscCall(VecDestroy(&r));
+  PetscCall(SNESSetConvergenceTest(eq->snes, Converged, eq, NULL));
+  PetscCall(SNESSetTolerances(eq->snes, 0, 0, 0, 50, 100000));
+  PetscCall(SNESSetMaxLinearSolveFailures(eq->snes, PETSC_MAX_INT));
+  PetscCall(FNLineSearchRegister());
+  PetscCall(SNESGetLineSearch(eq->snes, &ls));
+  PetscCall(SNESLineSearchSetType(ls, SNESLINESEARCHFIBRILNET));
+  PetscCall(SNESGetKSP(eq->snes, &ksp));
+  PetscCall(KSPSetType(ksp, KSPCG));
+  /* Inexact Newton with a fixed forcing term: CG to 1e-1 of the gradient
+     (README, The strain ramp: fewer CG iterations in all than 1e-6, and far
+     fewer Newton iterations than Eisenstat-Walker's -snes_ksp_ew). */
+  PetscCall(KSPSetTolerances(ksp, 1e-1, PETSC_DEFAULT, PETSC_DEFAULT, 500));
+  PetscCall(KSPSetPostSolve(ksp, PostSolve, eq));
+  PetscCall(KSPGetPC(ksp, &pc));
+  PetscCall(FNCholmodCreate(pc, &eq->chol));
+  PetscCall(SNESSetFromOptions(eq->snes));
+  /* -pc_type replaced the CHOLMOD shell (and freed it). */
+  PetscCall(PCGetType(pc, &type));
+  if (strcmp(type, PCSHELL)) eq->chol = NULL;
+  else PetscCall(FNCholmodSetRefactorIterations(eq->chol, eq->refactor_its));
+  box_size = PetscMax(energy->net->box[0], PetscMax(energy->net->box[1], energy->net->box[2]));
+  PetscCall(FNRelaxCreate(energy, x, &eq->relax));
+  PetscCall(SNESGetLineSearch(eq->snes, &ls));
+  PetscCall(FNLineSearchSetRelax(ls, eq->relax, eq->chol, box_size));
+  if (eq->max_escapes >= 0) PetscCall(FNStabilityCreate(eq->chol, &eq->stability));
+  *eq_out = eq;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNEquilibriumDestroy(FNEquilibrium *eq)
+{
+  PetscFunctionBeginUser;
+  if (!*eq) PetscFunctionReturn(0);
+  PetscCall(SNESDestroy(&(*eq)->snes));
+  PetscCall(FNRelaxDestroy(&(*eq)->relax));
+  PetscCall(FNStabilityDestroy(&(*eq)->stability));
+  PetscCall(VecDestroy(&(*eq)->u));
+  PetscCall(VecDestroy(&(*eq)->v));
+  PetscCall(VecDestroy(&(*eq)->u_try));
+  PetscCall(PetscFree((*eq)->gradient));
+  PetscCall(PetscFree(*eq));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNEquilibriumGetSolution(FNEquilibrium eq, Vec *u)
+{
+  PetscFunctionBeginUser;
+  *u = eq->u;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNEquilibriumGradientNorm(FNEquilibrium eq, Vec u, PetscReal *gnorm)
+{
+  Vec g;
+
+  PetscFunctionBeginUser;
+  PetscCall(SNESGetFunction(eq->snes, &g, NULL, NULL));
+  PetscCall(FormGradient(eq->snes, u, g, eq));
+  PetscCall(VecNorm(g, NORM_2, gnorm));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNEquilibriumRequestRefactor(FNEquilibrium eq)
+{
+  PetscFunctionBeginUser;
+  if (eq->chol) PetscCall(FNCholmodRequestRefactor(eq->chol));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNEquilibriumGetStats(FNEquilibrium eq, PetscInt *factorizations, PetscInt *relaxations, PetscInt *relaxations_accepted, PetscInt *relax_its)
+{
+  SNESLineSearch ls;
+  PetscInt       tried, accepted, its;
+
+  PetscFunctionBeginUser;
+  if (factorizations) {
+    *factorizations = 0;
+    if (eq->chol) PetscCall(FNCholmodGetStats(eq->chol, factorizations, NULL, NULL));
+  }
+  PetscCall(SNESGetLineSearch(eq->snes, &ls));
+  PetscCall(FNLineSearchGetStats(ls, &tried, &accepted, &its));
+  if (relaxations) *relaxations = tried;
+  if (relaxations_accepted) *relaxations_accepted = accepted;
+  if (relax_its) *relax_its = its;
+  PetscFunctionReturn(0);
+}
+
+/* Where a failed solve is stuck: the nodes holding most of |g|, and their fibrils. */
+static PetscErrorCode DescribeResidual(FNEquilibrium eq, char text[], size_t size)
+{
+  const FNNetwork net = eq->energy->net;
+  PetscInt        order[8], n = 0;
+  PetscReal       share[8];
+  size_t          used;
+
+  PetscFunctionBeginUser;
+  PetscCall(FNEquilibriumScatter(eq, eq->u));
+  {
+    PetscReal E;
+    PetscCall(FNEnergyEvaluate(eq->energy, eq->x, NULL, &E, eq->gradient));
+  }
+  /* The eight largest nodal forces, largest first. */
+  for (PetscInt node = 0; node < net->n_nodes; node++) {
+    PetscReal f2;
+    PetscInt  at;
+    if (eq->energy->dof[node] < 0) continue;
+    f2 = PetscSqr(eq->gradient[3 * node]) + PetscSqr(eq->gradient[3 * node + 1]) + PetscSqr(eq->gradient[3 * node + 2]);
+    if (n == 8 && f2 <= share[7]) continue;
+    at = n < 8 ? n++ : 7;
+    while (at > 0 && share[at - 1] < f2) {
+      share[at] = share[at - 1];
+      order[at] = order[at - 1];
+      at--;
+    }
+    share[at] = f2;
+    order[at] = node;
+  }
+  PetscCall(PetscSNPrintf(text, size, "the residual sits at nodes"));
+  for (PetscInt i = 0; i < n; i++) {
+    PetscCall(PetscStrlen(text, &used));
+    PetscCall(PetscSNPrintf(text + used, size - used, " %" PetscInt_FMT, order[i]));
+  }
+  PetscCall(PetscStrlen(text, &used));
+  PetscCall(PetscSNPrintf(text + used, size - used, " (fibrils"));
+  for (PetscInt i = 0; i < n; i++) {
+    PetscBool repeat = PETSC_FALSE;
+    for (PetscInt j = 0; j < i; j++) repeat = (PetscBool)(repeat || net->fibril[order[j]] == net->fibril[order[i]]);
+    if (repeat) continue;
+    PetscCall(PetscStrlen(text, &used));
+    PetscCall(PetscSNPrintf(text + used, size - used, " %" PetscInt_FMT, net->fibril[order[i]]));
+  }
+  PetscCall(PetscStrlen(text, &used));
+  PetscCall(PetscSNPrintf(text + used, size - used, ")"));
+  PetscFunctionReturn(0);
+}
+
+/* The lowest curvature at u, and its direction in eq->v. */
+static PetscErrorCode LowestCurvature(FNEquilibrium eq, PetscReal *lambda)
+{
+  Mat      H;
+  PetscInt its;
+
+  PetscFunctionBeginUser;
+  PetscCall(FNEquilibriumScatter(eq, eq->u));
+  PetscCall(FNEnergyHessian(eq->energy, eq->x, &H));
+  PetscCall(FNStabilityLowest(eq->stability, H, lambda, eq->v, &its));
+  PetscCall(PetscInfo(eq->snes, "lowest curvature %g N/m (%" PetscInt_FMT " LOBPCG iterations)\n", (double)*lambda, its));
+  PetscFunctionReturn(0);
+}
+
+/* Leaves a saddle along its negative curvature direction v: the largest
+   node moves 1, 2, 4 ... 64 nm either way, and u goes to the lowest energy
+   met; *moved is false when none is lower than the saddle beyond round-off
+   (a curvature too slight to matter). */
+static PetscErrorCode LeaveSaddle(FNEquilibrium eq, PetscBool *moved)
+{
+  PetscReal          E0, best, largest = 0, noise;
+  PetscReal          best_step = 0;
+  PetscInt           n;
+  const PetscScalar *v;
+
+  PetscFunctionBeginUser;
+  PetscCall(VecGetLocalSize(eq->v, &n));
+  PetscCall(VecGetArrayRead(eq->v, &v));
+  for (PetscInt i = 0; i < n; i += 3) largest = PetscMax(largest, PetscSqrtReal(v[i] * v[i] + v[i + 1] * v[i + 1] + v[i + 2] * v[i + 2]));
+  PetscCall(VecRestoreArrayRead(eq->v, &v));
+  PetscCall(FormObjective(eq->snes, eq->u, &E0, eq));
+  best  = E0;
+  noise = 1e-10 * PetscMax(PetscAbsReal(E0), PETSC_SMALL);
+  for (PetscInt sign = 1; sign >= -1 && largest > 0; sign -= 2)
+    for (PetscReal step = 1e-3; step <= 0.0641; step *= 2) {
+      PetscReal E;
+      PetscCall(VecWAXPY(eq->u_try, sign * step / largest, eq->v, eq->u));
+      PetscCall(FormObjective(eq->snes, eq->u_try, &E, eq));
+      if (E < best - noise) {
+        best      = E;
+        best_step = sign * step;
+      }
+    }
+  *moved = (PetscBool)(best_step != 0);
+  if (*moved) PetscCall(VecAXPY(eq->u, best_step / largest, eq->v));
+  PetscCall(PetscInfo(eq->snes, "saddle: moved %g um along the negative curvature, energy change %g\n", (double)best_step, (double)(best - E0)));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNEquilibriumSolve(FNEquilibrium eq, PetscReal g0, PetscInt scale, FNEquilibriumOutcome *out)
+{
+  SNESLineSearch ls;
+  PetscInt       max_it;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMemzero(out, sizeof(*out)));
+  eq->g0 = g0;
+  PetscCall(SNESGetLineSearch(eq->snes, &ls));
+  PetscCall(SNESGetTolerances(eq->snes, NULL, NULL, NULL, &max_it, NULL));
+  if (scale > 1) PetscCall(SNESSetTolerances(eq->snes, PETSC_DEFAULT, PETSC_DEFAULT, PETSC_DEFAULT, scale * max_it, PETSC_DEFAULT));
+  for (;;) {
+    PetscInt  its, linear_its;
+    PetscReal lambda;
+    PetscBool moved = PETSC_FALSE;
+
+    PetscCall(FNLineSearchStartSolve(ls, 0.1 * eq->rtol * g0));
+    PetscCall(SNESSolve(eq->snes, NULL, eq->u));
+    PetscCall(SNESGetConvergedReason(eq->snes, &out->reason));
+    PetscCall(SNESGetIterationNumber(eq->snes, &its));
+    PetscCall(SNESGetLinearSolveIterations(eq->snes, &linear_its));
+    PetscCall(SNESGetFunctionNorm(eq->snes, &out->gradient_norm));
+    out->newton_its += its;
+    out->linear_its += linear_its;
+    out->converged = (PetscBool)(out->reason > 0);
+    /* A stall (no step lowers E or |g| any more: a contact sitting at the
+       repulsion's cut-off, where the curvature jumps, can do this), or a run
+       out of iterations, within -ramp_stall_rtol of g0 is an equilibrium. */
+    if (!out->converged && (out->reason == SNES_DIVERGED_LINE_SEARCH || out->reason == SNES_DIVERGED_MAX_IT) && out->gradient_norm <= eq->stall_rtol * g0) {
+      PetscCall(PetscInfo(eq->snes, "Newton stalled (%s) at |g|/g0 %g <= -ramp_stall_rtol %g: accepted as an equilibrium\n", SNESConvergedReasons[out->reason], (double)(out->gradient_norm / g0), (double)eq->stall_rtol));
+      out->converged = out->stall = PETSC_TRUE;
+    }
+    if (!out->converged) {
+      PetscCall(DescribeResidual(eq, out->stuck, sizeof(out->stuck)));
+      break;
+    }
+    if (!eq->stability) break;
+    PetscCall(LowestCurvature(eq, &lambda));
+    out->lowest_curvature = lambda;
+    /* A Rayleigh quotient below -1e-8 N/m, far beyond the round-off of vᵀHv
+       (~1e-12 N/m here), is a direction of negative curvature: a saddle.
+       Zero modes (a detached piece, a free rotation) are not. */
+    out->saddle = (PetscBool)(lambda < -1e-8);
+    if (!out->saddle || out->escapes >= eq->max_escapes) break;
+    PetscCall(LeaveSaddle(eq, &moved));
+    if (!moved) break;
+    out->escapes++;
+  }
+  if (scale > 1) PetscCall(SNESSetTolerances(eq->snes, PETSC_DEFAULT, PETSC_DEFAULT, PETSC_DEFAULT, max_it, PETSC_DEFAULT));
+  PetscCall(FNEquilibriumScatter(eq, eq->u));
+  PetscFunctionReturn(0);
+}

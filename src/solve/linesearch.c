@@ -1,0 +1,372 @@
+/* The SNES line search "fibrilnet", for minimising the network's energy:
+   - Armijo on the energy while the decrease a step should bring is above the
+     energy's round-off (1e-10 |E|); below that a step is taken when it lowers
+     |g| (an energy-based test stalls there).
+   - No node moves more than a cap in one step: only the nodes over it are
+     scaled back, so one mechanism does not throttle the whole network; the
+     cap doubles while capped steps are taken whole (a released piece may
+     have far to go) and returns to -snes_linesearch_max_displacement after a
+     cut step and at each solve.
+   - Nonlinear elimination: where the whole step fails (or barely lowers |g|),
+     the residual after it sits in a few nodes that left the quadratic model;
+     those nodes, with layers of neighbours, are relaxed alone (FNRelax)
+     from the step, or from where they were when that is lower, and the
+     result is taken when it passes the same test. Only then is the step cut.
+   - When Armijo rejects the Newton direction down to 2⁻¹¹ of it, the
+     preconditioned gradient is tried from a full step. */
+#include "fibrilnet.h"
+#include <petsc/private/linesearchimpl.h>
+
+typedef struct {
+  FNRelax   relax; /* NULL: no elimination */
+  FNCholmod chol;  /* the preconditioner's factor, applied without a set-up; NULL: PCApply */
+  PetscReal max_displacement, cap, largest_cap;
+  PetscBool eliminate;
+  PetscReal relax_fraction, relax_rtol, gradient_floor;
+  PetscInt  relax_layers, relax_max_nodes, relax_max_it;
+  PetscInt *region;
+  Vec       u_trial, g_trial;
+  PetscInt  tried, accepted, iterations;
+} LineSearch_FN;
+
+/* No node moves more than ls->cap: the nodes over it are scaled back, or,
+   should that clipped step not be a descent direction, the whole step
+   (*lambda). *capped says whether the cap acted. W is workspace. */
+static PetscErrorCode CapStep(LineSearch_FN *fn, Vec F, Vec Y, Vec W, PetscReal *slope, PetscReal *lambda, PetscBool *capped)
+{
+  PetscReal          largest = 0, clipped_slope = 0;
+  PetscInt           n;
+  const PetscScalar *y, *f;
+  PetscScalar       *w;
+
+  PetscFunctionBeginUser;
+  *lambda = 1;
+  *capped = PETSC_FALSE;
+  PetscCall(VecGetLocalSize(Y, &n));
+  PetscCall(VecGetArrayRead(Y, &y));
+  for (PetscInt i = 0; i < n; i += 3) largest = PetscMax(largest, PetscSqrtReal(y[i] * y[i] + y[i + 1] * y[i + 1] + y[i + 2] * y[i + 2]));
+  PetscCall(VecRestoreArrayRead(Y, &y));
+  if (largest <= fn->cap) PetscFunctionReturn(0);
+  *capped = PETSC_TRUE;
+  PetscCall(VecCopy(Y, W));
+  PetscCall(VecGetArray(W, &w));
+  PetscCall(VecGetArrayRead(F, &f));
+  for (PetscInt i = 0; i < n; i += 3) {
+    const PetscReal length = PetscSqrtReal(w[i] * w[i] + w[i + 1] * w[i + 1] + w[i + 2] * w[i + 2]);
+    if (length > fn->cap)
+      for (PetscInt k = 0; k < 3; k++) w[i + k] *= fn->cap / length;
+    for (PetscInt k = 0; k < 3; k++) clipped_slope -= f[i + k] * w[i + k];
+  }
+  PetscCall(VecRestoreArrayRead(F, &f));
+  PetscCall(VecRestoreArray(W, &w));
+  if (clipped_slope < 0) {
+    PetscCall(VecCopy(W, Y));
+    *slope = clipped_slope;
+  } else *lambda = fn->cap / largest;
+  PetscFunctionReturn(0);
+}
+
+/* Y = P⁻¹F, the preconditioned gradient (descent: P is positive definite),
+   or F itself should round-off spoil that; *slope = -F·Y. The CHOLMOD
+   factor is applied as it is: a set-up here could factor a matrix whose
+   values a relaxation's new pattern has cleared. */
+static PetscErrorCode GradientDirection(LineSearch_FN *fn, SNES snes, Vec F, PetscReal fnorm, Vec Y, PetscReal *slope)
+{
+  PetscBool factored = PETSC_FALSE;
+
+  PetscFunctionBeginUser;
+  if (fn->chol) PetscCall(FNCholmodHasFactor(fn->chol, &factored));
+  if (factored) PetscCall(FNCholmodApply(fn->chol, F, Y));
+  else if (fn->chol) PetscCall(VecCopy(F, Y));
+  else {
+    KSP ksp;
+    PC  pc;
+    PetscCall(SNESGetKSP(snes, &ksp));
+    PetscCall(KSPGetPC(ksp, &pc));
+    PetscCall(PCApply(pc, F, Y));
+  }
+  PetscCall(VecDot(F, Y, slope));
+  *slope = -*slope;
+  if (!(*slope < 0)) {
+    PetscCall(VecCopy(F, Y));
+    *slope = -fnorm * fnorm;
+  }
+  PetscFunctionReturn(0);
+}
+
+/* The step's acceptance test: Armijo on the energy while the decrease
+   expected at this step, -λ slope/2, is above round-off; below it a lower |g|
+   and an energy not above E0 beyond round-off. */
+static PetscBool Acceptable(PetscReal E0, PetscReal E1, PetscReal lambda, PetscReal slope, PetscReal noise, PetscReal fnorm, PetscReal gnorm)
+{
+  if (PetscIsInfOrNanReal(E1)) return PETSC_FALSE;
+  if (-0.5 * lambda * slope > noise) return (PetscBool)(E1 - E0 <= 1e-4 * lambda * slope);
+  return (PetscBool)(gnorm < fnorm && E1 - E0 <= noise);
+}
+
+/* The full step W (energy E1, gradient G) failed or barely lowered |g|:
+   relax the nodes where G sits, starting them from the step or from X,
+   whichever is lower, and take the result (into W, G, *E1, *gnorm) when it
+   passes the step's test. */
+static PetscErrorCode Eliminate(SNESLineSearch ls, LineSearch_FN *fn, Vec X, Vec W, Vec G, PetscReal E0, PetscReal *E1, PetscReal slope, PetscReal noise, PetscReal fnorm, PetscReal *gnorm, PetscBool *accepted)
+{
+  SNES               snes;
+  PetscInt           n, max_nodes = fn->relax_max_nodes;
+  const PetscScalar *g, *x;
+  PetscScalar       *u;
+  PetscReal          E_held, E_start, E_try, gnorm_try;
+  FNRelaxResult      result;
+
+  PetscFunctionBeginUser;
+  PetscCall(SNESLineSearchGetSNES(ls, &snes));
+  if (!fn->region) {
+    PetscInt size;
+    PetscCall(VecGetLocalSize(X, &size));
+    PetscCall(PetscMalloc1(size / 3, &fn->region));
+    PetscCall(VecDuplicate(X, &fn->u_trial));
+    PetscCall(VecDuplicate(X, &fn->g_trial));
+  }
+  if (max_nodes <= 0) {
+    PetscInt size;
+    PetscCall(VecGetLocalSize(X, &size));
+    max_nodes = PetscMax(50, size / 3 / 20);
+  }
+  PetscCall(VecGetArrayRead(G, &g));
+  PetscCall(FNRelaxSelectRegion(fn->relax, g, fn->relax_fraction, max_nodes, fn->relax_layers, &n, fn->region));
+  PetscCall(VecRestoreArrayRead(G, &g));
+  if (!n) PetscFunctionReturn(0);
+  fn->tried++;
+  /* The region where it was, the rest at the step: lower when the step
+     drove the region into a wall (a contact) or across a hinge. */
+  PetscCall(VecCopy(W, fn->u_trial));
+  PetscCall(VecGetArrayRead(X, &x));
+  PetscCall(VecGetArray(fn->u_trial, &u));
+  for (PetscInt a = 0; a < n; a++)
+    for (PetscInt k = 0; k < 3; k++) u[3 * fn->region[a] + k] = x[3 * fn->region[a] + k];
+  PetscCall(VecRestoreArray(fn->u_trial, &u));
+  PetscCall(VecRestoreArrayRead(X, &x));
+  PetscCall(SNESComputeObjective(snes, fn->u_trial, &E_held));
+  E_start = E_held;
+  if (!(E_held < *E1)) {
+    PetscCall(VecCopy(W, fn->u_trial));
+    E_start = *E1;
+  }
+  PetscCall(VecGetArray(fn->u_trial, &u));
+  PetscCall(FNRelaxSolve(fn->relax, n, fn->region, u, PetscMax(fn->relax_rtol * fnorm, fn->gradient_floor), fn->relax_max_it, fn->cap, &result));
+  PetscCall(VecRestoreArray(fn->u_trial, &u));
+  fn->iterations += result.iterations;
+  E_try = E_start + result.energy_change;
+  PetscCall(SNESComputeFunction(snes, fn->u_trial, fn->g_trial));
+  PetscCall(VecNorm(fn->g_trial, NORM_2, &gnorm_try));
+  PetscCall(PetscInfo(ls, "relaxed %" PetscInt_FMT " nodes (%" PetscInt_FMT " iterations, region |g| %g -> %g): |g| %g -> %g (the step alone %g), energy change %g (the step alone %g)\n", n, result.iterations, (double)result.initial_gradient_norm, (double)result.gradient_norm,
+                      (double)fnorm, (double)gnorm_try, (double)*gnorm, (double)(E_try - E0), (double)(*E1 - E0)));
+  /* Taken when it passes the test, and beats the step alone if that passed too. */
+  if (Acceptable(E0, E_try, 1, slope, noise, fnorm, gnorm_try) && (!*accepted || (-0.5 * slope > noise ? E_try < *E1 : gnorm_try < *gnorm))) {
+    PetscCall(VecCopy(fn->u_trial, W));
+    PetscCall(VecCopy(fn->g_trial, G));
+    *E1       = E_try;
+    *gnorm    = gnorm_try;
+    *accepted = PETSC_TRUE;
+    fn->accepted++;
+  }
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode Apply(SNESLineSearch ls)
+{
+  LineSearch_FN *fn = (LineSearch_FN *)ls->data;
+  SNES           snes;
+  Vec            X, F, Y, W, G;
+  PetscReal      E0, E1 = 0, fnorm, gnorm = 0, slope, lambda = 1, lambda_capped, noise;
+  PetscBool      accepted = PETSC_FALSE, have_gradient = PETSC_FALSE, gradient_tried = PETSC_FALSE, capped;
+
+  PetscFunctionBeginUser;
+  PetscCall(SNESLineSearchGetSNES(ls, &snes));
+  PetscCall(SNESLineSearchGetVecs(ls, &X, &F, &Y, &W, &G));
+  PetscCall(VecNorm(F, NORM_2, &fnorm));
+  PetscCall(VecDot(F, Y, &slope));
+  slope = -slope; /* dE/dλ along X − λY */
+  /* Not a descent direction (CG stopped early): the preconditioned gradient instead. */
+  if (!(slope < 0)) PetscCall(GradientDirection(fn, snes, F, fnorm, Y, &slope));
+  PetscCall(CapStep(fn, F, Y, W, &slope, &lambda, &capped));
+  lambda_capped = lambda;
+  PetscCall(SNESComputeObjective(snes, X, &E0));
+  /* Energy differences below ~1e-10 |E| are round-off (sums of many small
+     terms, each with its own cancellation). */
+  noise = 1e-10 * PetscMax(PetscAbsReal(E0), PETSC_SMALL);
+  /* Eleven halvings of the Newton direction, then twenty of the gradient's:
+     a step below 1e-6 of it is no progress, and failing then lets the
+     caller restart or cut the increment rather than creep on. */
+  for (PetscInt k = 0; k < (gradient_tried ? 20 : 12) + 1; k++, lambda *= 0.5) {
+    if (k == 12 && !gradient_tried) {
+      PetscCall(GradientDirection(fn, snes, F, fnorm, Y, &slope));
+      PetscCall(CapStep(fn, F, Y, W, &slope, &lambda, &capped));
+      gradient_tried = PETSC_TRUE;
+      k              = 0;
+      PetscCall(PetscInfo(ls, "Newton direction rejected down to step 2^-11, trying the preconditioned gradient\n"));
+    }
+    PetscCall(VecWAXPY(W, -lambda, Y, X));
+    PetscCall(SNESComputeObjective(snes, W, &E1));
+    have_gradient = PETSC_FALSE;
+    if (PetscIsInfOrNanReal(E1)) continue;
+    if (-0.5 * lambda * slope <= noise || (k == 0 && !gradient_tried && fn->eliminate && fn->relax)) {
+      PetscCall(SNESComputeFunction(snes, W, G));
+      PetscCall(VecNorm(G, NORM_2, &gnorm));
+      have_gradient = PETSC_TRUE;
+    }
+    accepted = Acceptable(E0, E1, lambda, slope, noise, fnorm, gnorm);
+    /* The whole step failed, or lowered |g| by less than half. */
+    if (k == 0 && !gradient_tried && fn->eliminate && fn->relax && (!accepted || gnorm > 0.5 * fnorm)) PetscCall(Eliminate(ls, fn, X, W, G, E0, &E1, lambda * slope, noise, fnorm, &gnorm, &accepted));
+    if (accepted) break;
+  }
+  /* A capped Newton step taken whole says the model held that far. */
+  if (!accepted || gradient_tried || lambda < lambda_capped) fn->cap = fn->max_displacement;
+  else if (capped) fn->cap = PetscMin(2 * fn->cap, fn->largest_cap);
+  if (!accepted) {
+    PetscCall(SNESLineSearchSetReason(ls, SNES_LINESEARCH_FAILED_REDUCT));
+    PetscFunctionReturn(0);
+  }
+  if (!have_gradient) {
+    PetscCall(SNESComputeFunction(snes, W, G));
+    PetscCall(VecNorm(G, NORM_2, &gnorm));
+  }
+  PetscCall(VecCopy(W, X));
+  PetscCall(VecCopy(G, F));
+  {
+    PetscReal xnorm, ynorm;
+    PetscCall(VecNorm(X, NORM_2, &xnorm));
+    PetscCall(VecNorm(Y, NORM_2, &ynorm));
+    PetscCall(SNESLineSearchSetNorms(ls, xnorm, gnorm, lambda * ynorm));
+  }
+  PetscCall(SNESLineSearchSetLambda(ls, lambda));
+  PetscCall(PetscInfo(ls, "step %g, |g| %g -> %g, energy change %g\n", (double)lambda, (double)fnorm, (double)gnorm, (double)(E1 - E0)));
+  PetscCall(SNESLineSearchSetReason(ls, SNES_LINESEARCH_SUCCEEDED));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode SetFromOptions(SNESLineSearch ls, PetscOptionItems *PetscOptionsObject)
+{
+  LineSearch_FN *fn = (LineSearch_FN *)ls->data;
+
+  PetscFunctionBeginUser;
+  PetscOptionsHeadBegin(PetscOptionsObject, "SNES line search fibrilnet (energy minimisation with local relaxation)");
+  PetscCall(PetscOptionsReal("-snes_linesearch_max_displacement", "Cap on a node's move in one Newton step (um), at the start of each solve; doubled while capped steps are taken whole", NULL, fn->max_displacement, &fn->max_displacement, NULL));
+  PetscCall(PetscOptionsBool("-snes_linesearch_relax", "Where the whole step fails, relax the few nodes where the residual sits before cutting it (nonlinear elimination)", NULL, fn->eliminate, &fn->eliminate, NULL));
+  PetscCall(PetscOptionsReal("-snes_linesearch_relax_fraction", "The region's core: the fewest nodes holding this fraction of |g|^2 after the step", NULL, fn->relax_fraction, &fn->relax_fraction, NULL));
+  PetscCall(PetscOptionsInt("-snes_linesearch_relax_layers", "Layers of neighbours added to the region's core", NULL, fn->relax_layers, &fn->relax_layers, NULL));
+  PetscCall(PetscOptionsInt("-snes_linesearch_relax_max_nodes", "Largest core to relax alone (0: 5% of the free nodes, at least 50)", NULL, fn->relax_max_nodes, &fn->relax_max_nodes, NULL));
+  PetscCall(PetscOptionsReal("-snes_linesearch_relax_rtol", "Relax the region to this fraction of |g| before the step", NULL, fn->relax_rtol, &fn->relax_rtol, NULL));
+  PetscCall(PetscOptionsInt("-snes_linesearch_relax_max_it", "Iterations of one relaxation", NULL, fn->relax_max_it, &fn->relax_max_it, NULL));
+  PetscOptionsHeadEnd();
+  PetscCheck(fn->max_displacement > 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-snes_linesearch_max_displacement %g: expected a positive distance", (double)fn->max_displacement);
+  PetscCheck(fn->relax_fraction > 0 && fn->relax_fraction <= 1, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-snes_linesearch_relax_fraction %g: expected a fraction in (0, 1]", (double)fn->relax_fraction);
+  PetscCheck(fn->relax_layers >= 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-snes_linesearch_relax_layers %" PetscInt_FMT ": expected a number >= 0", fn->relax_layers);
+  PetscCheck(fn->relax_rtol > 0 && fn->relax_rtol < 1, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-snes_linesearch_relax_rtol %g: expected a number in (0, 1)", (double)fn->relax_rtol);
+  PetscCheck(fn->relax_max_it > 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-snes_linesearch_relax_max_it %" PetscInt_FMT ": expected a positive count", fn->relax_max_it);
+  fn->cap = fn->max_displacement;
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode View(SNESLineSearch ls, PetscViewer viewer)
+{
+  LineSearch_FN *fn = (LineSearch_FN *)ls->data;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscViewerASCIIPrintf(viewer, "  step cap %g um; local relaxation %s: %" PetscInt_FMT " tried, %" PetscInt_FMT " accepted, %" PetscInt_FMT " iterations\n", (double)fn->max_displacement, fn->eliminate && fn->relax ? "on" : "off", fn->tried, fn->accepted, fn->iterations));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode Destroy(SNESLineSearch ls)
+{
+  LineSearch_FN *fn = (LineSearch_FN *)ls->data;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscFree(fn->region));
+  PetscCall(VecDestroy(&fn->u_trial));
+  PetscCall(VecDestroy(&fn->g_trial));
+  PetscCall(PetscFree(ls->data));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode Create(SNESLineSearch ls)
+{
+  LineSearch_FN *fn = NULL;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscNew(&fn));
+  fn->max_displacement    = 0.05;
+  fn->cap                 = fn->max_displacement;
+  fn->largest_cap         = PETSC_MAX_REAL;
+  fn->eliminate           = PETSC_TRUE;
+  fn->relax_fraction      = 0.9;
+  fn->relax_layers        = 2;
+  fn->relax_rtol          = 1e-3;
+  fn->relax_max_it        = 100;
+  ls->data                = fn;
+  ls->ops->apply          = Apply;
+  ls->ops->setfromoptions = SetFromOptions;
+  ls->ops->view           = View;
+  ls->ops->destroy        = Destroy;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNLineSearchRegister(void)
+{
+  static PetscBool registered = PETSC_FALSE;
+
+  PetscFunctionBeginUser;
+  if (registered) PetscFunctionReturn(0);
+  PetscCall(SNESLineSearchRegister(SNESLINESEARCHFIBRILNET, Create));
+  registered = PETSC_TRUE;
+  PetscFunctionReturn(0);
+}
+
+/* The line search is "fibrilnet" unless the user chose another type. */
+static PetscErrorCode GetContext(SNESLineSearch ls, LineSearch_FN **fn)
+{
+  PetscBool is;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscObjectTypeCompare((PetscObject)ls, SNESLINESEARCHFIBRILNET, &is));
+  *fn = is ? (LineSearch_FN *)ls->data : NULL;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNLineSearchSetRelax(SNESLineSearch ls, FNRelax relax, FNCholmod chol, PetscReal box_size)
+{
+  LineSearch_FN *fn = NULL;
+
+  PetscFunctionBeginUser;
+  PetscCall(GetContext(ls, &fn));
+  if (!fn) PetscFunctionReturn(0);
+  fn->relax       = relax;
+  fn->chol        = chol;
+  fn->largest_cap = box_size;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNLineSearchStartSolve(SNESLineSearch ls, PetscReal gradient_floor)
+{
+  LineSearch_FN *fn = NULL;
+
+  PetscFunctionBeginUser;
+  PetscCall(GetContext(ls, &fn));
+  if (!fn) PetscFunctionReturn(0);
+  fn->cap            = fn->max_displacement;
+  fn->gradient_floor = gradient_floor;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNLineSearchGetStats(SNESLineSearch ls, PetscInt *tried, PetscInt *accepted, PetscInt *iterations)
+{
+  LineSearch_FN *fn = NULL;
+
+  PetscFunctionBeginUser;
+  PetscCall(GetContext(ls, &fn));
+  *tried = *accepted = *iterations = 0;
+  if (!fn) PetscFunctionReturn(0);
+  *tried      = fn->tried;
+  *accepted   = fn->accepted;
+  *iterations = fn->iterations;
+  PetscFunctionReturn(0);
+}

@@ -1,0 +1,185 @@
+/* The lowest curvature of the energy at an equilibrium: the smallest
+   eigenvalue of the Hessian over the free nodes, by SLEPc's LOBPCG
+   preconditioned with the CHOLMOD factor the Newton solve already has. A
+   negative one says the equilibrium is a saddle, and its eigenvector is the
+   direction to leave it along. */
+#include "fibrilnet.h"
+#include "fibrilnet/solver.h"
+#include <slepceps.h>
+#include <petscblaslapack.h>
+
+static PetscLogEvent event_stability = -1;
+
+struct _p_FNStability {
+  EPS       eps;
+  FNCholmod chol; /* the preconditioner, or NULL (none) */
+  Vec       guess;
+  PetscBool have_guess;
+};
+
+static PetscErrorCode ApplyFactor(PC pc, Vec b, Vec x)
+{
+  FNCholmod chol;
+  PetscBool has;
+
+  PetscFunctionBeginUser;
+  PetscCall(PCShellGetContext(pc, &chol));
+  PetscCall(FNCholmodHasFactor(chol, &has));
+  /* A solve that converged before any linear solve has no factor yet. */
+  if (has) PetscCall(FNCholmodApply(chol, b, x));
+  else PetscCall(VecCopy(b, x));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNStabilityCreate(FNCholmod chol, FNStability *stability_out)
+{
+  FNStability s;
+  ST          st;
+  KSP         ksp;
+  PC          pc;
+  PetscBool   initialized;
+
+  PetscFunctionBeginUser;
+  PetscCall(SlepcInitialized(&initialized));
+  if (!initialized) PetscCall(SlepcInitialize(NULL, NULL, NULL, NULL));
+  if (event_stability < 0) {
+    PetscClassId id;
+    PetscCall(PetscClassIdRegister("fibrilnet stability", &id));
+    PetscCall(PetscLogEventRegister("FNStability", id, &event_stability));
+  }
+  PetscCall(PetscNew(&s));
+  s->chol = chol;
+  PetscCall(EPSCreate(PETSC_COMM_SELF, &s->eps));
+  PetscCall(EPSSetOptionsPrefix(s->eps, "stability_"));
+  PetscCall(EPSSetProblemType(s->eps, EPS_HEP));
+  PetscCall(EPSSetType(s->eps, EPSLOBPCG));
+  PetscCall(EPSSetWhichEigenpairs(s->eps, EPS_SMALLEST_REAL));
+  PetscCall(EPSSetDimensions(s->eps, 1, PETSC_DEFAULT, PETSC_DEFAULT));
+  PetscCall(EPSLOBPCGSetBlockSize(s->eps, 1));
+  PetscCall(EPSSetConvergenceTest(s->eps, EPS_CONV_NORM));
+  PetscCall(EPSSetTolerances(s->eps, 1e-6, 100));
+  PetscCall(EPSGetST(s->eps, &st));
+  PetscCall(STSetType(st, STPRECOND));
+  PetscCall(STGetKSP(st, &ksp));
+  PetscCall(KSPSetType(ksp, KSPPREONLY));
+  PetscCall(KSPGetPC(ksp, &pc));
+  if (chol) {
+    PetscCall(PCSetType(pc, PCSHELL));
+    PetscCall(PCShellSetName(pc, "the Newton solve's CHOLMOD factor"));
+    PetscCall(PCShellSetContext(pc, chol));
+    PetscCall(PCShellSetApply(pc, ApplyFactor));
+  } else PetscCall(PCSetType(pc, PCNONE));
+  PetscCall(EPSSetFromOptions(s->eps));
+  *stability_out = s;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNStabilityDestroy(FNStability *s)
+{
+  PetscFunctionBeginUser;
+  if (!*s) PetscFunctionReturn(0);
+  PetscCall(EPSDestroy(&(*s)->eps));
+  PetscCall(VecDestroy(&(*s)->guess));
+  PetscCall(PetscFree(*s));
+  PetscFunctionReturn(0);
+}
+
+/* *lambda: the lowest eigenvalue found of H (N/m, for a unit displacement
+   vector), v (may be NULL) its eigenvector; *its the LOBPCG iterations. The
+   previous call's eigenvector starts the next. */
+/* Small Hessians: LAPACK's dense eigensolver, exact and robust where LOBPCG
+   can break down (a subspace of dimension near n). */
+static PetscErrorCode LowestDense(Mat H, PetscReal *lambda, Vec v)
+{
+  Mat           D;
+  PetscScalar  *a, *z, *work;
+  PetscReal    *w, abstol = 0, unused = 0;
+  PetscBLASInt  n, one = 1, found, lwork, *iwork, *fail, info;
+  PetscInt      size;
+
+  PetscFunctionBeginUser;
+  PetscCall(MatGetSize(H, &size, NULL));
+  PetscCall(PetscBLASIntCast(size, &n));
+  lwork = 8 * n;
+  PetscCall(MatConvert(H, MATSEQDENSE, MAT_INITIAL_MATRIX, &D));
+  PetscCall(MatDenseGetArray(D, &a));
+  PetscCall(PetscMalloc5(n, &w, n, &z, lwork, &work, 5 * n, &iwork, n, &fail));
+  PetscCallBLAS("LAPACKsyevx", LAPACKsyevx_("V", "I", "L", &n, a, &n, &unused, &unused, &one, &one, &abstol, &found, w, z, &n, work, &lwork, iwork, fail, &info));
+  PetscCheck(!info && found == 1, PETSC_COMM_SELF, PETSC_ERR_LIB, "LAPACK syevx failed (info %d)", (int)info);
+  *lambda = w[0];
+  if (v) {
+    PetscScalar *out;
+    PetscCall(VecGetArrayWrite(v, &out));
+    PetscCall(PetscArraycpy(out, z, n));
+    PetscCall(VecRestoreArrayWrite(v, &out));
+  }
+  PetscCall(PetscFree5(w, z, work, iwork, fail));
+  PetscCall(MatDenseRestoreArray(D, &a));
+  PetscCall(MatDestroy(&D));
+  PetscFunctionReturn(0);
+}
+
+/* EPSSolve with errors returned, not raised: LOBPCG breaks down when its
+   search directions become dependent (a start that already is an
+   eigenvector). */
+static PetscErrorCode TrySolve(EPS eps, PetscBool *ok)
+{
+  PetscErrorCode ierr;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscPushErrorHandler(PetscReturnErrorHandler, NULL));
+  ierr = EPSSolve(eps);
+  PetscCall(PetscPopErrorHandler());
+  *ok = (PetscBool)(ierr == 0);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNStabilityLowest(FNStability s, Mat H, PetscReal *lambda, Vec v, PetscInt *its)
+{
+  PetscInt    nconv, n;
+  PetscScalar ki;
+  PetscBool   ok;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(event_stability, 0, 0, 0, 0));
+  PetscCall(MatGetSize(H, &n, NULL));
+  *its = 0;
+  if (n <= 600) {
+    PetscCall(LowestDense(H, lambda, v));
+    PetscCall(PetscLogEventEnd(event_stability, 0, 0, 0, 0));
+    PetscFunctionReturn(0);
+  }
+  if (!s->guess) PetscCall(MatCreateVecs(H, &s->guess, NULL));
+  PetscCall(EPSSetOperators(s->eps, H, NULL));
+  if (s->have_guess) PetscCall(EPSSetInitialSpace(s->eps, 1, &s->guess));
+  PetscCall(TrySolve(s->eps, &ok));
+  if (!ok) {
+    /* Again from a random start. */
+    PetscCall(EPSSetInitialSpace(s->eps, 0, NULL));
+    PetscCall(TrySolve(s->eps, &ok));
+    PetscCheck(ok, PETSC_COMM_SELF, PETSC_ERR_LIB, "LOBPCG failed twice on the Hessian's lowest eigenvalue");
+  }
+  PetscCall(EPSGetIterationNumber(s->eps, its));
+  PetscCall(EPSGetConverged(s->eps, &nconv));
+  if (nconv > 0) PetscCall(EPSGetEigenpair(s->eps, 0, lambda, &ki, s->guess, NULL));
+  else {
+    /* Not converged: the Rayleigh quotient of the current Ritz vector. */
+    BV        bv;
+    Vec       w, Hw;
+    PetscReal num, den;
+    PetscCall(EPSGetBV(s->eps, &bv));
+    PetscCall(BVGetColumn(bv, 0, &w));
+    PetscCall(VecCopy(w, s->guess));
+    PetscCall(BVRestoreColumn(bv, 0, &w));
+    PetscCall(VecDuplicate(s->guess, &Hw));
+    PetscCall(MatMult(H, s->guess, Hw));
+    PetscCall(VecDot(s->guess, Hw, &num));
+    PetscCall(VecDot(s->guess, s->guess, &den));
+    PetscCall(VecDestroy(&Hw));
+    *lambda = den > 0 ? num / den : 0;
+  }
+  s->have_guess = PETSC_TRUE;
+  if (v) PetscCall(VecCopy(s->guess, v));
+  PetscCall(PetscLogEventEnd(event_stability, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}
