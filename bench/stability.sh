@@ -1,40 +1,76 @@
 #!/usr/bin/env bash
-# Stability table: the ramp on stiff and extreme scenes, each with its outcome,
-# Newton iterations, the worst final |g|/g0 and time, against the default
-# scene in the same run. The network is the paper's density in a shorter box
-# (400 fibrils, 7.5 x 8 x 3.75 um) so the table takes minutes, not hours;
-# pass generation options to change it (e.g. -options_file petsc-options/paper-750.opts).
-# Usage: bench/stability.sh [generation options]
+# Stability table: the ramp on stiff, sparse, floppy and extreme scenes, each
+# with its outcome, Newton iterations, factorisations, the worst final
+# |g|/g0, the lowest curvature of the Hessian over the ramp (negative: a
+# saddle was kept) and the time. The 400-fibril scenes are the paper's
+# density in a shorter box (7.5 x 8 x 3.75 um) ramped to 5 %; the floppy ones
+# are 100 fibrils at half the density (3.75 x 15 x 1.875 um, seeds 1-5) to
+# 5 %; the last is the paper's 750-fibril scene 0-10 %. With BASELINE=path
+# to another fibrilnet build, each scene is run with it too, after the
+# current build (one at a time: both use the two cores), and its outcome and
+# time are printed beside.
+# Usage: [BASELINE=old/fibrilnet] [SCENES="regex"] bench/stability.sh
 set -u
 cd "$(dirname "$0")/.."
 make -s bin/fibrilnet
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-ramp="-strain_max 0.02 -strain_step 0.005"
+dense="-options_file petsc-options/paper-1500.opts -fibrils 400 -box 7.5,8,3.75"
+floppy="-options_file petsc-options/paper-1500.opts -fibrils 100 -box 3.75,15,1.875"
+# name | generation options | ramp options
 scenes=(
-  "default|"
-  "k_l 133|-link_k 133"
-  "k_l 1330|-link_k 1330"
-  "bilinear links|-link_law bilinear"
-  "p = 0.05|gen:-link_prob 0.05"
-  "p = 1|gen:-link_prob 1"
-  "b = 0.15|gen:-link_dist 0.15"
-  "b = 0.45|gen:-link_dist 0.45"
-  "cut repulsion|-repulsion cut"
-  "compression (buckling)|-strain_max -0.02"
+  "default|$dense|-strain_max 0.05"
+  "k_l 133|$dense|-strain_max 0.05 -link_k 133"
+  "k_l 1330|$dense|-strain_max 0.05 -link_k 1330"
+  "bilinear links|$dense|-strain_max 0.05 -link_law bilinear"
+  "p = 0.05|$dense -link_prob 0.05|-strain_max 0.05"
+  "p = 0.1|$dense -link_prob 0.1|-strain_max 0.05"
+  "p = 1|$dense -link_prob 1|-strain_max 0.05"
+  "b = 0.15|$dense -link_dist 0.15|-strain_max 0.05"
+  "b = 0.45|$dense -link_dist 0.45|-strain_max 0.05"
+  "cut repulsion|$dense -repulsion cut|-strain_max 0.05 -repulsion cut"
+  "compression to -5 %|$dense|-strain_max -0.05"
+  "floppy, seed 1|$floppy -seed 1|-strain_max 0.05"
+  "floppy, seed 2|$floppy -seed 2|-strain_max 0.05"
+  "floppy, seed 3|$floppy -seed 3|-strain_max 0.05"
+  "floppy, seed 4|$floppy -seed 4|-strain_max 0.05"
+  "floppy, seed 5|$floppy -seed 5|-strain_max 0.05"
+  "paper 750, 0-10 %|-options_file petsc-options/paper-750.opts|-strain_max 0.1"
 )
-printf "%-24s %-10s %7s %6s %8s %12s %9s\n" scene outcome newton cg factors "worst |g|/g0" seconds
-base_time=""
-for entry in "${scenes[@]}"; do
-  name=${entry%%|*} opts=${entry#*|} gen="" run=""
-  case $opts in gen:*) gen=${opts#gen:} ;; *) run=$opts ;; esac
+
+# Totals over a curve.csv, its columns found by name: Newton iterations,
+# factorisations (the last row's), worst |g|/g0, lowest curvature.
+summarise() {
+  awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
+    { newton += $c["newton_its"]; f = $c["factorizations"]; if ($c["relative_gradient"] > worst) worst = $c["relative_gradient"]
+      if ("lowest_curvature" in c && (lowest == "" || $c["lowest_curvature"] < lowest)) lowest = $c["lowest_curvature"] }
+    END { printf "%7d %8d %12.2e %12s", newton, f, worst, lowest == "" ? "-" : sprintf("%.3g", lowest) }' "$1"
+}
+
+run() { # binary, generation options, ramp options, output dir -> outcome and seconds
+  local bin=$1 gen=$2 ramp=$3 out=$4 start outcome
   # shellcheck disable=SC2086
-  bin/fibrilnet generate -fibrils 400 -box 7.5,8,3.75 "$@" $gen -net_out "$tmp/net.txt" > /dev/null 2>&1 || { printf "%-24s %-10s\n" "$name" "no network"; continue; }
+  "$bin" generate $gen -net_out "$out.net" > /dev/null 2>&1 || { echo "no-network 0"; return; }
   start=$(date +%s.%N)
   # shellcheck disable=SC2086
-  if bin/fibrilnet ramp -net "$tmp/net.txt" -out "$tmp/out" $ramp $run > "$tmp/log" 2> "$tmp/err"; then outcome=completed; else outcome=stopped; fi
-  seconds=$(echo "$(date +%s.%N) - $start" | bc)
-  awk -F, -v n="$name" -v o="$outcome" -v s="$seconds" 'NR > 1 {newton += $9; cg += $10; if ($13 > worst) worst = $13; f = $11}
-    END {printf "%-24s %-10s %7d %6d %8d %12.2e %9.1f\n", n, o, newton, cg, f, worst, s}' "$tmp/out/curve.csv"
-  [ "$outcome" = stopped ] && sed 's/^/    /' "$tmp/err"
+  if "$bin" ramp -net "$out.net" -out "$out" -fracture false -strain_step 0.005 $ramp > "$out.log" 2>&1; then outcome=completed; else outcome=stopped; fi
+  echo "$outcome $(echo "$(date +%s.%N) - $start" | bc)"
+}
+
+printf "%-22s %-10s %7s %8s %12s %12s %9s" scene outcome newton factors "worst|g|/g0" "lowest_N/m" seconds
+[ -n "${BASELINE:-}" ] && printf "   %-10s %9s %7s" baseline seconds ratio
+printf "\n"
+i=0
+for entry in "${scenes[@]}"; do
+  IFS='|' read -r name gen ramp <<< "$entry"
+  [[ $name =~ ${SCENES:-.} ]] || continue
+  i=$((i + 1))
+  read -r outcome seconds < <(run bin/fibrilnet "$gen" "$ramp" "$tmp/new$i")
+  printf "%-22s %-10s %s %9.1f" "$name" "$outcome" "$( [ -f "$tmp/new$i/curve.csv" ] && summarise "$tmp/new$i/curve.csv" || printf "%7s %8s %12s %12s" - - - -)" "$seconds"
+  if [ -n "${BASELINE:-}" ]; then
+    read -r base_outcome base_seconds < <(run "$BASELINE" "$gen" "$ramp" "$tmp/base$i")
+    printf "   %-10s %9.1f %7.2f" "$base_outcome" "$base_seconds" "$(echo "$seconds / $base_seconds" | bc -l)"
+  fi
+  printf "\n"
+  [ "$outcome" = stopped ] && tail -n 2 "$tmp/new$i.log" | sed 's/^/    /'
 done

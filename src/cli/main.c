@@ -1,5 +1,6 @@
 /* fibrilnet <command> [PETSc options] */
 #include "fibrilnet.h"
+#include <slepcsys.h>
 
 static const char help[] = "fibrilnet: quasi-static tensile tests of cross-linked collagen fibril networks.\n"
                            "Usage: fibrilnet <command> [options]; commands: generate, energy, ramp, ensemble, analyze, export.\n"
@@ -86,16 +87,17 @@ int main(int argc, char **argv)
   argc--;
   argv++;
   if (openblas_set_num_threads && !getenv("OPENBLAS_NUM_THREADS")) openblas_set_num_threads(1);
-  ierr = PetscInitialize(&argc, &argv, NULL, help);
+  /* SLEPc (the stability check's eigensolver) initialises PETSc too. */
+  ierr = SlepcInitialize(&argc, &argv, NULL, help);
   if (ierr) return 1;
   ierr = PetscOptionsGetBool(NULL, NULL, "-fn_traceback", &traceback, NULL);
   if (!ierr && !traceback) ierr = PetscPushErrorHandler(OneLineErrorHandler, NULL);
   if (!ierr) ierr = command->run();
   if (!ierr) ierr = WarnUnusedOptions(argc, argv);
   if (ierr) {
-    PetscFinalize();
+    SlepcFinalize();
     return 1;
   }
-  ierr = PetscFinalize();
+  ierr = SlepcFinalize();
   return ierr ? 1 : 0;
 }

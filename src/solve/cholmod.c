@@ -20,6 +20,12 @@ static PetscLogEvent event_analyse = -1, event_factor, event_solve;
 struct _p_FNCholmod {
   cholmod_common   common;
   cholmod_factor  *factor;
+  /* The factor in single precision, for solves that read half the memory
+     (-cholmod_single_solve): NULL when off or the factor is not supernodal. */
+  float     *single;
+  size_t     single_size, work_size;
+  float     *work_y, *work_t; /* single-precision solve workspace */
+  PetscBool  single_solve, single_valid;
   cholmod_dense   *x, *y, *e; /* solve workspace */
   Mat              analysed;  /* the matrix whose pattern was analysed */
   PetscObjectState nonzero_state;
@@ -67,6 +73,65 @@ static PetscErrorCode Wrap(Mat A, cholmod_sparse *S)
   PetscFunctionReturn(0);
 }
 
+/* Single-precision BLAS, from the same BLAS library as the double one. */
+extern void strsv_(const char *, const char *, const char *, const int *, const float *, const int *, float *, const int *);
+extern void sgemv_(const char *, const int *, const int *, const float *, const float *, const int *, const float *, const int *, const float *, float *, const int *);
+
+/* The supernodal LLᵀ factor's values in single precision. */
+static PetscErrorCode MakeSingle(FNCholmod chol)
+{
+  const cholmod_factor *L = chol->factor;
+  const double         *x = (const double *)L->x;
+
+  PetscFunctionBeginUser;
+  if (!chol->single_solve || !L->is_super || !L->is_ll) PetscFunctionReturn(0);
+  if (chol->single_size < L->xsize || chol->work_size < L->maxesize + 1) {
+    PetscCall(PetscFree(chol->single));
+    PetscCall(PetscFree2(chol->work_y, chol->work_t));
+    PetscCall(PetscMalloc1(L->xsize, &chol->single));
+    PetscCall(PetscMalloc2(L->n, &chol->work_y, L->maxesize + 1, &chol->work_t));
+    chol->single_size = L->xsize;
+    chol->work_size   = L->maxesize + 1;
+  }
+  for (size_t k = 0; k < L->xsize; k++) chol->single[k] = (float)x[k];
+  chol->single_valid = PETSC_TRUE;
+  PetscFunctionReturn(0);
+}
+
+/* x = A⁻¹ b through the single-precision factor: A(p,p) = L Lᵀ, so
+   y = b(p), L Lᵀ z = y by supernodes (a dense triangle and a rectangle
+   below it each), x(p) = z. As a preconditioner its 1e-7 relative error is
+   far below CG's tolerance. */
+static void SolveSingle(FNCholmod chol, const PetscScalar *b, PetscScalar *out)
+{
+  const cholmod_factor *L = chol->factor;
+  const int *perm = (const int *)L->Perm, *super = (const int *)L->super, *pi = (const int *)L->pi, *px = (const int *)L->px, *rows = (const int *)L->s;
+  const int  n = (int)L->n, one = 1;
+  const float minus = -1, plus = 1, zero = 0;
+  float     *y = chol->work_y, *t = chol->work_t;
+
+  for (int i = 0; i < n; i++) y[i] = (float)b[perm[i]];
+  for (size_t k = 0; k < L->nsuper; k++) {
+    const int    k1 = super[k], nscol = super[k + 1] - k1, nsrow = pi[k + 1] - pi[k], m = nsrow - nscol;
+    const float *A  = chol->single + px[k];
+    strsv_("L", "N", "N", &nscol, A, &nsrow, y + k1, &one);
+    if (m > 0) {
+      sgemv_("N", &m, &nscol, &plus, A + nscol, &nsrow, y + k1, &one, &zero, t, &one);
+      for (int i = 0; i < m; i++) y[rows[pi[k] + nscol + i]] -= t[i];
+    }
+  }
+  for (size_t kk = L->nsuper; kk-- > 0;) {
+    const int    k1 = super[kk], nscol = super[kk + 1] - k1, nsrow = pi[kk + 1] - pi[kk], m = nsrow - nscol;
+    const float *A  = chol->single + px[kk];
+    if (m > 0) {
+      for (int i = 0; i < m; i++) t[i] = y[rows[pi[kk] + nscol + i]];
+      sgemv_("T", &m, &nscol, &minus, A + nscol, &nsrow, t, &one, &plus, y + k1, &one);
+    }
+    strsv_("L", "T", "N", &nscol, A, &nsrow, y + k1, &one);
+  }
+  for (int i = 0; i < n; i++) out[perm[i]] = y[i];
+}
+
 static PetscErrorCode SetUp(PC pc)
 {
   FNCholmod        chol;
@@ -87,6 +152,7 @@ static PetscErrorCode SetUp(PC pc)
      pattern analysed. */
   if (!chol->factor || A != chol->analysed || (state != chol->nonzero_state && chol->refactor)) {
     if (chol->factor) cholmod_free_factor(&chol->factor, &chol->common);
+    chol->single_valid = PETSC_FALSE;
     PetscCall(Wrap(A, &S));
     PetscCall(PetscLogEventBegin(event_analyse, pc, 0, 0, 0));
     chol->factor = cholmod_analyze(&S, &chol->common);
@@ -140,6 +206,7 @@ static PetscErrorCode SetUp(PC pc)
   }
   if (openblas_set_num_threads && chol->factor_threads > 1) openblas_set_num_threads(1);
   PetscCall(PetscLogEventEnd(event_factor, pc, 0, 0, 0));
+  PetscCall(MakeSingle(chol));
   chol->refactor     = PETSC_FALSE;
   chol->solves_since = 0;
   chol->its_since    = 0;
@@ -159,6 +226,15 @@ PetscErrorCode FNCholmodApply(FNCholmod chol, Vec b, Vec x)
   PetscCheck(chol->factor, PETSC_COMM_SELF, PETSC_ERR_ORDER, "The CHOLMOD preconditioner has no factor yet");
   PetscCall(VecGetLocalSize(b, &n));
   PetscCall(VecGetArrayRead(b, &rhs));
+  if (chol->single_valid) {
+    PetscCall(PetscLogEventBegin(event_solve, 0, 0, 0, 0));
+    PetscCall(VecGetArrayWrite(x, &out));
+    SolveSingle(chol, rhs, out);
+    PetscCall(VecRestoreArrayWrite(x, &out));
+    PetscCall(VecRestoreArrayRead(b, &rhs));
+    PetscCall(PetscLogEventEnd(event_solve, 0, 0, 0, 0));
+    PetscFunctionReturn(0);
+  }
   PetscCall(PetscMemzero(&B, sizeof(B)));
   B.nrow  = (size_t)n;
   B.ncol  = 1;
@@ -201,6 +277,8 @@ static PetscErrorCode Destroy(PC pc)
   PetscFunctionBeginUser;
   PetscCall(PCShellGetContext(pc, &chol));
   if (chol->factor) cholmod_free_factor(&chol->factor, &chol->common);
+  PetscCall(PetscFree(chol->single));
+  PetscCall(PetscFree2(chol->work_y, chol->work_t));
   if (chol->x) cholmod_free_dense(&chol->x, &chol->common);
   if (chol->y) cholmod_free_dense(&chol->y, &chol->common);
   if (chol->e) cholmod_free_dense(&chol->e, &chol->common);
@@ -239,6 +317,8 @@ PetscErrorCode FNCholmodCreate(PC pc, FNCholmod *chol_out)
      and failed cleanly with 1e-4). */
   chol->shift_min = 1e-4;
   PetscCall(PetscOptionsGetReal(NULL, NULL, "-cholmod_shift_min", &chol->shift_min, NULL));
+  chol->single_solve = PETSC_TRUE;
+  PetscCall(PetscOptionsGetBool(NULL, NULL, "-cholmod_single_solve", &chol->single_solve, NULL));
   PetscCheck(chol->shift_min >= 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-cholmod_shift_min %g: expected a shift >= 0", (double)chol->shift_min);
   {
     PetscMPIInt size;

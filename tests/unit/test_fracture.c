@@ -3,6 +3,7 @@
    thresholds fail in one avalanche), its robustness (a floating fibril, zero
    and huge thresholds) and its reproducibility on a generated network. */
 #include "fibrilnet.h"
+#include <slepcsys.h>
 #include "check.h"
 #include "fixtures.h"
 
@@ -172,7 +173,7 @@ static PetscErrorCode CheckNetwork(void)
 
 int main(int argc, char **argv)
 {
-  PetscCall(PetscInitialize(&argc, &argv, NULL, NULL));
+  PetscCall(SlepcInitialize(&argc, &argv, NULL, NULL));
   PetscCall(CheckSingleChain());
   PetscCall(CheckTwoChains());
   PetscCall(CheckOneAvalanche());
@@ -181,6 +182,6 @@ int main(int argc, char **argv)
   PetscCall(CheckEdgeCase("chain_beside_detached_fibril", "0.01", PETSC_TRUE, PETSC_TRUE));
   PetscCall(CheckNetwork());
   PetscCall(PetscOptionsClear(NULL));
-  PetscCall(PetscFinalize());
+  PetscCall(SlepcFinalize());
   return 0;
 }

@@ -3,6 +3,7 @@
    its robustness: loading then unloading returns to the start, a floating
    fibril (singular Hessian), stiff links (k_l = 1330 N/m). */
 #include "fibrilnet.h"
+#include <slepcsys.h>
 #include "check.h"
 #include "fixtures.h"
 #include <petscblaslapack.h>
@@ -131,6 +132,18 @@ static PetscErrorCode CheckLoadUnload(const char *label, const char *option, con
               (double)peak);
   PetscCall(PetscSNPrintf(name, sizeof(name), "%s_loading_matches_unloading", label));
   CheckReport((PetscBool)(rec.n == 9 && PetscAbsReal(rec.row[2].stress - rec.row[6].stress) < 1e-6 * peak), name, "stress at 1 %% strain %g loading, %g unloading", (double)rec.row[2].stress, (double)rec.row[6].stress);
+  {
+    /* Every state is a minimum: its lowest curvature, found by the check
+       (not left at 0, as when unchecked), is not negative. */
+    PetscReal lowest = PETSC_MAX_REAL;
+    PetscBool checked = PETSC_TRUE;
+    for (PetscInt r = 1; r < rec.n; r++) {
+      lowest  = PetscMin(lowest, rec.row[r].lowest_curvature);
+      checked = (PetscBool)(checked && rec.row[r].lowest_curvature != 0);
+    }
+    PetscCall(PetscSNPrintf(name, sizeof(name), "%s_every_state_a_minimum", label));
+    CheckReport((PetscBool)(rec.n == 9 && checked && lowest >= -1e-8 && rec.summary.saddles_kept == 0), name, "lowest curvature %g N/m over the ramp, every row checked %d, saddles kept %" PetscInt_FMT, (double)lowest, (int)checked, rec.summary.saddles_kept);
+  }
   PetscCall(PetscFree(rec.x_last));
   PetscCall(FNNetworkDestroy(&net));
   PetscFunctionReturn(0);
@@ -161,9 +174,43 @@ static PetscErrorCode CheckBuckling(void)
   PetscFunctionReturn(0);
 }
 
+/* The same chain exactly straight: compressed past its Euler load the
+   straight state is a saddle (the compression has no transverse component,
+   so Newton alone never leaves it). The stability check finds its negative
+   curvature and the ramp ends buckled, to one side or the other, at the
+   Euler load; without the check it stays straight, far above it. */
+static PetscErrorCode CheckBucklingFromStraight(PetscBool check)
+{
+  const char *const options[] = {"-strain_max", "-0.01", "-strain_step", "0.0025", "-ramp_stability", check ? "true" : "false", NULL};
+  const PetscInt    S         = 20;
+  const PetscReal   K = 3 * PETSC_PI * 1e4 * PetscPowReal(0.075, 4) / (64 * 0.15), L = S * 0.15, euler = PETSC_PI * PETSC_PI * K * 0.15 / (L * L);
+  FNNetwork         net;
+  Record            rec = {0};
+  PetscBool         completed;
+  PetscReal         force, deflection = 0, lowest = PETSC_MAX_REAL;
+
+  PetscFunctionBeginUser;
+  PetscCall(SetOptions(options));
+  PetscCall(BuildChains(1, S, PETSC_FALSE, 0, &net));
+  rec.n_nodes = net->n_nodes;
+  PetscCall(PetscMalloc1(3 * net->n_nodes, &rec.x_last));
+  PetscCall(RunRamp(net, &rec, &completed));
+  force = rec.n ? -rec.row[rec.n - 1].stress * net->box[0] * net->box[2] : 0;
+  for (PetscInt n = 0; n < net->n_nodes; n++) deflection = PetscMax(deflection, PetscSqrtReal(PetscSqr(rec.x_last[3 * n] - net->x[3 * n]) + PetscSqr(rec.x_last[3 * n + 2] - net->x[3 * n + 2])));
+  for (PetscInt r = 1; r < rec.n; r++) lowest = PetscMin(lowest, rec.row[r].lowest_curvature);
+  if (check) {
+    CheckReport((PetscBool)(completed && !rec.nan_seen && rec.summary.saddles_left > 0), "straight_strut_leaves_its_saddle", "completed %d, saddles left %" PetscInt_FMT, (int)completed, rec.summary.saddles_left);
+    CheckReport((PetscBool)(deflection > 0.05 && PetscAbsReal(force / euler - 1) < 0.05), "straight_strut_ends_buckled_at_euler_load", "largest transverse deflection %g um, compressive force %g uN, Euler load %g uN", (double)deflection, (double)force, (double)euler);
+    CheckReport((PetscBool)(lowest >= -1e-8 && rec.summary.saddles_kept == 0), "straight_strut_states_are_minima", "lowest curvature %g N/m, saddles kept %" PetscInt_FMT, (double)lowest, rec.summary.saddles_kept);
+  } else CheckReport((PetscBool)(completed && deflection < 1e-9 && force > 1.5 * euler), "straight_strut_without_check_stays_on_its_saddle", "largest transverse deflection %g um, compressive force %g uN (Euler load %g uN)", (double)deflection, (double)force, (double)euler);
+  PetscCall(PetscFree(rec.x_last));
+  PetscCall(FNNetworkDestroy(&net));
+  PetscFunctionReturn(0);
+}
+
 int main(int argc, char **argv)
 {
-  PetscCall(PetscInitialize(&argc, &argv, NULL, NULL));
+  PetscCall(SlepcInitialize(&argc, &argv, NULL, NULL));
   PetscCall(CheckChains("single_chain", 1, PETSC_FALSE));
   PetscCall(CheckChains("two_parallel_fibrils", 2, PETSC_FALSE));
   PetscCall(CheckChains("chain_beside_floating_fibril", 2, PETSC_TRUE));
@@ -172,7 +219,9 @@ int main(int argc, char **argv)
   PetscCall(CheckLoadUnload("stiff_links_1330", "-link_k", "1330"));
   PetscCall(CheckLoadUnload("bilinear_links", "-link_law", "bilinear"));
   PetscCall(CheckBuckling());
+  PetscCall(CheckBucklingFromStraight(PETSC_TRUE));
+  PetscCall(CheckBucklingFromStraight(PETSC_FALSE));
   PetscCall(PetscOptionsClear(NULL));
-  PetscCall(PetscFinalize());
+  PetscCall(SlepcFinalize());
   return 0;
 }
