@@ -116,6 +116,44 @@ int main(int argc, char **argv)
     PetscCall(Factor(P, CHOLMOD_NESDIS, 1, (int)threads, &lnz, &fl, &ta, &tf, &ts, &name));
     PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%-34s %7d %12.4g %10.1f %10.2f %10.2f %8.2f %8.3f\n", name, (int)threads, lnz, fl / 1e9, ta, tf, tf / base, ts));
   }
+  {
+    /* CG on the Hessian with the lagged-factor preconditioner, its solves in
+       double (CHOLMOD's) and in single precision: iterations to 1e-1 and 1e-8. */
+    PetscPrintf(PETSC_COMM_WORLD, "%-34s %10s %10s %10s\n", "preconditioner solves", "its_1e-1", "its_1e-8", "seconds");
+    for (int single = 0; single < 2; single++) {
+      KSP       ksp;
+      PC        pc;
+      FNCholmod chol;
+      Mat       H;
+      Vec       b, x;
+      PetscRandom rng;
+      PetscInt  its[2];
+      double    t0;
+      PetscCall(PetscOptionsSetValue(NULL, "-cholmod_single_solve", single ? "true" : "false"));
+      PetscCall(FNEnergyHessian(energy, net->x, &H));
+      PetscCall(FNEnergyConvexHessian(energy, net->x, &P));
+      PetscCall(KSPCreate(PETSC_COMM_SELF, &ksp));
+      PetscCall(KSPSetType(ksp, KSPCG));
+      PetscCall(KSPSetOperators(ksp, H, P));
+      PetscCall(KSPGetPC(ksp, &pc));
+      PetscCall(FNCholmodCreate(pc, &chol));
+      PetscCall(MatCreateVecs(H, &x, &b));
+      PetscCall(PetscRandomCreate(PETSC_COMM_SELF, &rng));
+      PetscCall(VecSetRandom(b, rng));
+      PetscCall(PetscRandomDestroy(&rng));
+      PetscCall(KSPSetUp(ksp));
+      t0 = MPI_Wtime();
+      for (int k = 0; k < 2; k++) {
+        PetscCall(KSPSetTolerances(ksp, k ? 1e-8 : 1e-1, PETSC_DEFAULT, PETSC_DEFAULT, 1000));
+        PetscCall(KSPSolve(ksp, b, x));
+        PetscCall(KSPGetIterationNumber(ksp, &its[k]));
+      }
+      PetscPrintf(PETSC_COMM_WORLD, "%-34s %10d %10d %10.2f\n", single ? "single precision" : "double (CHOLMOD)", (int)its[0], (int)its[1], MPI_Wtime() - t0);
+      PetscCall(VecDestroy(&x));
+      PetscCall(VecDestroy(&b));
+      PetscCall(KSPDestroy(&ksp));
+    }
+  }
   PetscCall(PetscFree(prescribed));
   PetscCall(FNEnergyDestroy(&energy));
   PetscCall(FNNetworkDestroy(&net));

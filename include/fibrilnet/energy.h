@@ -21,6 +21,7 @@ typedef struct {
   PetscInt *row_start, *column;
   PetscInt *stride; /* per node: 3 * its row length */
   PetscInt *base[FN_MAX_TERMS];
+  PetscBool offsets_stale[FN_MAX_TERMS]; /* base[t] not computed for term t's current elements */
   Mat       H, H_convex;    /* the Hessian and its element-wise convex part */
   PetscInt  pattern_builds; /* how often the pattern was (re)built */
 
@@ -51,6 +52,11 @@ PetscErrorCode FNEnergyConvexHessian(FNEnergy energy, const PetscReal *x, Mat *P
    n = 0. Energy differences under moves of those nodes alone are then the
    total's, at the cost of the region. */
 PetscErrorCode FNEnergySetRegion(FNEnergy energy, PetscInt n, const PetscInt free_nodes[]);
+/* Scales down, node by node, a step over the free nodes (3 per free node;
+   the move is sign * step) where a term's limit_step says it runs into
+   what the quadratic model does not see (contacts out of range at x);
+   *limited counts the nodes scaled. */
+PetscErrorCode FNEnergyLimitStep(FNEnergy energy, const PetscReal *x, PetscReal sign, PetscScalar *step, PetscInt *limited);
 /* The Hessian pattern at x, built if the elements changed, and its number of
    values (the node rows, row_start and column, are then current). */
 PetscErrorCode FNEnergyHessianPattern(FNEnergy energy, const PetscReal *x, PetscInt *n_values);

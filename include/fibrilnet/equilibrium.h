@@ -57,10 +57,11 @@ PetscErrorCode FNRelaxSolve(FNRelax relax, PetscInt n, const PetscInt region[], 
    quadratic model are relaxed alone before anything is cut. */
 #define SNESLINESEARCHFIBRILNET "fibrilnet"
 PetscErrorCode FNLineSearchRegister(void);
-/* The relaxation to use (NULL: none), the CHOLMOD factor for the
-   preconditioned gradient (NULL: the KSP's PC) and the size beyond which no
-   cap grows. */
-PetscErrorCode FNLineSearchSetRelax(SNESLineSearch ls, FNRelax relax, FNCholmod chol, PetscReal box_size);
+/* The energy and the full positions it reads (shared; the owner keeps the
+   prescribed nodes current), for the contact-aware step limit; the
+   relaxation to use (NULL: none); the CHOLMOD factor for the preconditioned
+   gradient (NULL: the KSP's PC); the size beyond which no cap grows. */
+PetscErrorCode FNLineSearchSetEnergy(SNESLineSearch ls, FNEnergy energy, PetscReal *x, FNRelax relax, FNCholmod chol, PetscReal box_size);
 /* At the start of a solve: the cap back to -snes_linesearch_max_displacement,
    and the gradient norm below which relaxing is pointless. */
 PetscErrorCode FNLineSearchStartSolve(SNESLineSearch ls, PetscReal gradient_floor);

@@ -41,6 +41,11 @@ typedef struct {
   PetscErrorCode (*view)(FNTerm term, PetscViewer viewer);
   /* Frees what data holds (may be NULL); data itself is freed by FNTermDestroy(). */
   PetscErrorCode (*destroy)(FNTerm term);
+  /* Optional, for terms whose quadratic model misses what a step runs into
+     (contacts not yet in range have no curvature): lowers scale[node] (in
+     [0, 1], per node) so that step (3 per node, all nodes) times the scales
+     keeps the term's elements out of their steep part. */
+  PetscErrorCode (*limit_step)(FNTerm term, const PetscReal *x, const PetscReal *step, PetscReal *scale);
 } FNTermOps;
 
 struct _p_FNTerm {

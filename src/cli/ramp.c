@@ -129,6 +129,7 @@ PetscErrorCode FNCommandRamp(void)
   PetscBool   completed, help;
   const char *message;
   PetscReal   stops[128];
+  char        net_out[PETSC_MAX_PATH_LEN];
 
   PetscFunctionBeginUser;
   PetscCall(PetscMemzero(&out, sizeof(out)));
@@ -139,6 +140,8 @@ PetscErrorCode FNCommandRamp(void)
   PetscCall(PetscOptionsString("-out", "Directory for curve.csv, observables and snapshots", NULL, out.dir, out.dir, sizeof(out.dir), NULL));
   PetscCall(PetscOptionsRealArray("-observe_strains", "Strains at which to write the paper's observables (angles, energy per fibril and link)", NULL, out.observe, &out.n_observe, NULL));
   PetscCall(PetscOptionsRealArray("-snapshot_strains", "Strains at which to write VTK snapshots", NULL, out.snapshot, &out.n_snapshot, NULL));
+  net_out[0] = 0;
+  PetscCall(PetscOptionsString("-net_out", "At the end, write the deformed (and broken) network as a network file, to start another ramp from", NULL, net_out, net_out, sizeof(net_out), NULL));
   PetscOptionsEnd();
   PetscCall(FNMakeDirectory(out.dir));
   PetscCall(FNNetworkFromOptions(PETSC_COMM_WORLD, &net));
@@ -164,6 +167,13 @@ PetscErrorCode FNCommandRamp(void)
     if (s.stalls_accepted)
       PetscCall(PetscPrintf(PETSC_COMM_WORLD, "note: %" PetscInt_FMT " equilibria were accepted where Newton stalled short of -ramp_rtol, with |g|/g0 up to %.3g (within -ramp_stall_rtol; column relative_gradient of curve.csv)\n", s.stalls_accepted,
                             (double)s.worst_stall));
+  }
+  if (net_out[0] && !help) {
+    /* The last equilibrium's positions, its broken elements left out. */
+    const PetscReal *x;
+    PetscCall(FNRampGetPositions(ramp, &x));
+    PetscCall(PetscArraycpy(net->x, x, 3 * net->n_nodes));
+    PetscCall(FNNetworkWrite(net, net_out));
   }
   if (completed) PetscCall(PetscPrintf(PETSC_COMM_WORLD, "ramp completed: %s; %" PetscInt_FMT " equilibria in %s/curve.csv\n", message, out.n_rows, out.dir));
   PetscCall(PetscFree(out.rows));

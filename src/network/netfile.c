@@ -237,10 +237,17 @@ static PetscErrorCode WriteNetwork(FILE *f, const void *ctx)
   fprintf(f, "fibrils %" PetscInt_FMT "\n", net->n_fibrils);
   fprintf(f, "nodes %" PetscInt_FMT "\n", net->n_nodes);
   for (PetscInt n = 0; n < net->n_nodes; n++) fprintf(f, "%.17g %.17g %.17g %" PetscInt_FMT " %" PetscInt_FMT "\n", (double)net->x[3 * n], (double)net->x[3 * n + 1], (double)net->x[3 * n + 2], net->fibril[n], net->grip[n]);
-  fprintf(f, "segments %" PetscInt_FMT "\n", net->n_segments);
-  for (PetscInt s = 0; s < net->n_segments; s++) fprintf(f, "%" PetscInt_FMT " %" PetscInt_FMT " %.17g\n", net->segment[2 * s], net->segment[2 * s + 1], (double)net->segment_rest[s]);
-  fprintf(f, "links %" PetscInt_FMT "\n", net->n_links);
+  /* Broken elements are left out: the file is the network as it now is (a
+     node that lost a segment no longer carries the bending terms there). */
+  PetscInt intact_segments = 0, intact_links = 0;
+  for (PetscInt s = 0; s < net->n_segments; s++) intact_segments += !net->segment_broken[s];
+  for (PetscInt l = 0; l < net->n_links; l++) intact_links += !net->link_broken[l];
+  fprintf(f, "segments %" PetscInt_FMT "\n", intact_segments);
+  for (PetscInt s = 0; s < net->n_segments; s++)
+    if (!net->segment_broken[s]) fprintf(f, "%" PetscInt_FMT " %" PetscInt_FMT " %.17g\n", net->segment[2 * s], net->segment[2 * s + 1], (double)net->segment_rest[s]);
+  fprintf(f, "links %" PetscInt_FMT "\n", intact_links);
   for (PetscInt l = 0; l < net->n_links; l++) {
+    if (net->link_broken[l]) continue;
     fprintf(f, "%" PetscInt_FMT " %" PetscInt_FMT, net->link_centre[2 * l], net->link_centre[2 * l + 1]);
     for (PetscInt k = 0; k < FN_LINK_SPRINGS; k++) {
       const PetscInt s = FN_LINK_SPRINGS * l + k;

@@ -160,12 +160,17 @@ static PetscErrorCode SetUp(PC pc)
     PetscCheck(chol->factor, PETSC_COMM_SELF, PETSC_ERR_LIB, "CHOLMOD analysis failed (status %d)", chol->common.status);
     /* A factorisation runs BLAS-3 kernels; a CG iteration (two triangular
        solves, 4 flops per factor entry, plus a product with A) is
-       memory-bound. On this machine at 1500 fibrils one factorisation took
-       as long as about 115 CG iterations, which is fl / (25 lnz). Small
-       factors run far below BLAS-3 speed: on a 40-fibril network one took
-       as long as about 70 CG iterations, hence the floor of 60. The count
-       (not a timer) keeps runs deterministic. */
-    chol->factor_cost   = chol->common.fl / (25 * PetscMax(chol->common.lnz, 1));
+       memory-bound. On this machine at 1500 fibrils one single-threaded
+       factorisation took as long as about 115 CG iterations with double-
+       precision solves, which is fl / (25 lnz); two BLAS threads make the
+       factorisation 0.68 of that, single-precision solves halve a CG
+       iteration (bench/factor, bench/ramp.sh). Small factors run far below
+       BLAS-3 speed: on a 40-fibril network one took as long as about 70 CG
+       iterations, hence the floor of 60. The count (not a timer) keeps runs
+       deterministic. */
+    chol->factor_cost = chol->common.fl / (25 * PetscMax(chol->common.lnz, 1));
+    if (chol->factor_threads > 1) chol->factor_cost *= 0.68;
+    if (chol->single_solve) chol->factor_cost /= 0.5;
     chol->factor_cost   = PetscMax(chol->factor_cost, 60);
     chol->analysed      = A;
     chol->nonzero_state = state;

@@ -51,6 +51,7 @@ PetscErrorCode FNEnergyCreate(FNNetwork net, FNEnergy *energy)
   PetscCall(PetscMalloc1(net->n_nodes, &e->dof));
   for (PetscInt n = 0; n < net->n_nodes; n++) e->dof[n] = n;
   e->n_free = net->n_nodes;
+  for (PetscInt t = 0; t < e->n_terms; t++) e->offsets_stale[t] = PETSC_TRUE;
   *energy   = e;
   PetscFunctionReturn(0);
 }
@@ -68,7 +69,10 @@ static PetscErrorCode FreeOffsets(FNEnergy e)
 {
   PetscFunctionBeginUser;
   PetscCall(PetscFree(e->stride));
-  for (PetscInt t = 0; t < e->n_terms; t++) PetscCall(PetscFree(e->base[t]));
+  for (PetscInt t = 0; t < e->n_terms; t++) {
+    PetscCall(PetscFree(e->base[t]));
+    e->offsets_stale[t] = PETSC_TRUE;
+  }
   e->pattern_valid = PETSC_FALSE;
   PetscFunctionReturn(0);
 }
@@ -155,7 +159,10 @@ static PetscErrorCode UpdateTerms(FNEnergy e, const PetscReal *x)
     PetscBool changed = PETSC_FALSE;
     if (!e->term[t]->ops.update) continue;
     PetscCall(e->term[t]->ops.update(e->term[t], x, &changed));
-    if (changed) e->pattern_valid = PETSC_FALSE;
+    if (changed) {
+      e->pattern_valid    = PETSC_FALSE;
+      e->offsets_stale[t] = PETSC_TRUE;
+    }
     /* New elements (a rebuilt pair list): the region's subset again. */
     if (changed && e->in_region) PetscCall(SelectSubset(e, t));
   }
@@ -244,16 +251,21 @@ static PetscErrorCode ComputeOffsets(FNEnergy e, PetscBool *complete)
   const PetscInt nodes = e->net->n_nodes;
 
   PetscFunctionBeginUser;
-  PetscCall(FreeOffsets(e));
   *complete = PETSC_TRUE;
-  PetscCall(PetscCalloc1(nodes, &e->stride));
-  for (PetscInt node = 0; node < nodes; node++) {
-    const PetscInt row_node = e->dof[node];
-    if (row_node >= 0) e->stride[node] = 3 * (e->row_start[row_node + 1] - e->row_start[row_node]);
+  if (!e->stride) {
+    PetscCall(PetscCalloc1(nodes, &e->stride));
+    for (PetscInt node = 0; node < nodes; node++) {
+      const PetscInt row_node = e->dof[node];
+      if (row_node >= 0) e->stride[node] = 3 * (e->row_start[row_node + 1] - e->row_start[row_node]);
+    }
   }
+  /* Only the terms whose elements changed (the repulsion's pairs) since
+     their offsets were computed against these rows. */
   for (PetscInt t = 0; t < e->n_terms && *complete; t++) {
     const FNTerm   term = e->term[t];
     const PetscInt npe  = term->npe;
+    if (!e->offsets_stale[t]) continue;
+    PetscCall(PetscFree(e->base[t]));
     PetscCall(PetscMalloc1(PetscMax(term->n_elements * npe * npe, 1), &e->base[t]));
     for (PetscInt el = 0; el < term->n_elements && *complete; el++)
       for (PetscInt a = 0; a < npe; a++)
@@ -270,6 +282,7 @@ static PetscErrorCode ComputeOffsets(FNEnergy e, PetscBool *complete)
           }
           e->base[t][(el * npe + a) * npe + b] = base;
         }
+    if (*complete) e->offsets_stale[t] = PETSC_FALSE;
   }
   PetscFunctionReturn(0);
 }
@@ -292,6 +305,7 @@ static PetscErrorCode BuildPattern(FNEnergy e)
     PetscCall(PetscLogEventEnd(event_pattern, 0, 0, 0, 0));
     PetscFunctionReturn(0);
   }
+  PetscCall(FreeOffsets(e)); /* new rows: every term's offsets, and the strides, again */
   e->row_start = e->column = NULL;
   PetscCall(BuildNodeRows(e, old_start, old_column));
   PetscCall(PetscFree2(old_start, old_column));
@@ -360,6 +374,32 @@ static PetscErrorCode Assemble(FNEnergy e, const PetscReal *x, PetscBool convex,
   PetscCall(AddValues(e, x, convex, values));
   PetscCall(MatSeqAIJRestoreArrayWrite(M, &values));
   PetscCall(PetscLogEventEnd(convex ? event_convex : event_hessian, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNEnergyLimitStep(FNEnergy e, const PetscReal *x, PetscReal sign, PetscScalar *step, PetscInt *limited)
+{
+  const PetscInt n = e->net->n_nodes;
+  PetscReal     *full, *scale;
+
+  PetscFunctionBeginUser;
+  *limited = 0;
+  PetscCall(UpdateTerms(e, x));
+  PetscCall(PetscMalloc2(3 * n, &full, n, &scale));
+  for (PetscInt node = 0; node < n; node++) {
+    const PetscInt d = e->dof[node];
+    scale[node]      = 1;
+    for (PetscInt k = 0; k < 3; k++) full[3 * node + k] = d >= 0 ? sign * step[3 * d + k] : 0;
+  }
+  for (PetscInt t = 0; t < e->n_terms; t++)
+    if (e->term[t]->ops.limit_step) PetscCall(e->term[t]->ops.limit_step(e->term[t], x, full, scale));
+  for (PetscInt node = 0; node < n; node++) {
+    const PetscInt d = e->dof[node];
+    if (d < 0 || scale[node] >= 1) continue;
+    for (PetscInt k = 0; k < 3; k++) step[3 * d + k] *= scale[node];
+    (*limited)++;
+  }
+  PetscCall(PetscFree2(full, scale));
   PetscFunctionReturn(0);
 }
 

@@ -223,7 +223,7 @@ PetscErrorCode FNEquilibriumCreate(FNEnergy energy, PetscReal *x, FNEquilibrium 
   box_size = PetscMax(energy->net->box[0], PetscMax(energy->net->box[1], energy->net->box[2]));
   PetscCall(FNRelaxCreate(energy, x, &eq->relax));
   PetscCall(SNESGetLineSearch(eq->snes, &ls));
-  PetscCall(FNLineSearchSetRelax(ls, eq->relax, eq->chol, box_size));
+  PetscCall(FNLineSearchSetEnergy(ls, energy, x, eq->relax, eq->chol, box_size));
   if (eq->max_escapes >= 0) PetscCall(FNStabilityCreate(eq->chol, &eq->stability));
   *eq_out = eq;
   PetscFunctionReturn(0);

@@ -18,6 +18,10 @@
 #include <petsc/private/linesearchimpl.h>
 
 typedef struct {
+  FNEnergy   energy; /* for the contact-aware step limit; NULL: none */
+  PetscReal *x;      /* full positions the energy reads (shared) */
+  PetscBool  limit_contacts;
+  PetscInt   limited; /* nodes whose step a contact limited, since creation */
   FNRelax   relax; /* NULL: no elimination */
   FNCholmod chol;  /* the preconditioner's factor, applied without a set-up; NULL: PCApply */
   PetscReal max_displacement, cap, largest_cap;
@@ -63,6 +67,44 @@ static PetscErrorCode CapStep(LineSearch_FN *fn, Vec F, Vec Y, Vec W, PetscReal 
     PetscCall(VecCopy(W, Y));
     *slope = clipped_slope;
   } else *lambda = fn->cap / largest;
+  PetscFunctionReturn(0);
+}
+
+/* Contacts the step would crush: the quadratic model has no curvature for
+   a pair out of the repulsion's range, so a Newton step can drive two nodes
+   deep into each other (energies of 1e7 pJ were seen at 1500 fibrils). The
+   nodes of such pairs have their steps scaled to stop at the pair's floor
+   (FNEnergyLimitStep); the contact is then in the next Hessian. Kept only
+   when the limited step is still a descent direction. W is workspace. */
+static PetscErrorCode LimitContacts(SNES snes, LineSearch_FN *fn, Vec X, Vec F, Vec Y, Vec W, PetscReal lambda, PetscReal *slope)
+{
+  const PetscScalar *x;
+  PetscScalar       *y;
+  PetscInt           limited, n;
+  PetscReal          limited_slope;
+
+  PetscFunctionBeginUser;
+  PetscCall(VecGetLocalSize(X, &n));
+  PetscCall(VecGetArrayRead(X, &x));
+  for (PetscInt node = 0; node < fn->energy->net->n_nodes; node++) {
+    const PetscInt d = fn->energy->dof[node];
+    if (d >= 0)
+      for (PetscInt k = 0; k < 3; k++) fn->x[3 * node + k] = x[3 * d + k];
+  }
+  PetscCall(VecRestoreArrayRead(X, &x));
+  PetscCall(VecCopy(Y, W));
+  PetscCall(VecGetArray(W, &y));
+  PetscCall(FNEnergyLimitStep(fn->energy, fn->x, -lambda, y, &limited));
+  PetscCall(VecRestoreArray(W, &y));
+  if (!limited) PetscFunctionReturn(0);
+  PetscCall(VecDot(F, W, &limited_slope));
+  limited_slope = -limited_slope;
+  if (limited_slope < 0) {
+    PetscCall(VecCopy(W, Y));
+    *slope = limited_slope;
+    fn->limited += limited;
+    PetscCall(PetscInfo(snes, "contacts: the steps of %" PetscInt_FMT " nodes limited\n", limited));
+  }
   PetscFunctionReturn(0);
 }
 
@@ -189,6 +231,7 @@ static PetscErrorCode Apply(SNESLineSearch ls)
   /* Not a descent direction (CG stopped early): the preconditioned gradient instead. */
   if (!(slope < 0)) PetscCall(GradientDirection(fn, snes, F, fnorm, Y, &slope));
   PetscCall(CapStep(fn, F, Y, W, &slope, &lambda, &capped));
+  if (fn->energy && fn->limit_contacts) PetscCall(LimitContacts(snes, fn, X, F, Y, W, lambda, &slope));
   lambda_capped = lambda;
   PetscCall(SNESComputeObjective(snes, X, &E0));
   /* Energy differences below ~1e-10 |E| are round-off (sums of many small
@@ -251,6 +294,7 @@ static PetscErrorCode SetFromOptions(SNESLineSearch ls, PetscOptionItems *PetscO
   PetscFunctionBeginUser;
   PetscOptionsHeadBegin(PetscOptionsObject, "SNES line search fibrilnet (energy minimisation with local relaxation)");
   PetscCall(PetscOptionsReal("-snes_linesearch_max_displacement", "Cap on a node's move in one Newton step (um), at the start of each solve; doubled while capped steps are taken whole", NULL, fn->max_displacement, &fn->max_displacement, NULL));
+  PetscCall(PetscOptionsBool("-snes_linesearch_limit_contacts", "Stop the nodes of a pair the step would bring within the repulsion's floor there (the model does not see contacts out of range)", NULL, fn->limit_contacts, &fn->limit_contacts, NULL));
   PetscCall(PetscOptionsBool("-snes_linesearch_relax", "Where the whole step fails, relax the few nodes where the residual sits before cutting it (nonlinear elimination)", NULL, fn->eliminate, &fn->eliminate, NULL));
   PetscCall(PetscOptionsReal("-snes_linesearch_relax_fraction", "The region's core: the fewest nodes holding this fraction of |g|^2 after the step", NULL, fn->relax_fraction, &fn->relax_fraction, NULL));
   PetscCall(PetscOptionsInt("-snes_linesearch_relax_layers", "Layers of neighbours added to the region's core", NULL, fn->relax_layers, &fn->relax_layers, NULL));
@@ -298,6 +342,7 @@ static PetscErrorCode Create(SNESLineSearch ls)
   fn->cap                 = fn->max_displacement;
   fn->largest_cap         = PETSC_MAX_REAL;
   fn->eliminate           = PETSC_TRUE;
+  fn->limit_contacts      = PETSC_TRUE;
   fn->relax_fraction      = 0.9;
   fn->relax_layers        = 2;
   fn->relax_rtol          = 1e-3;
@@ -332,13 +377,15 @@ static PetscErrorCode GetContext(SNESLineSearch ls, LineSearch_FN **fn)
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode FNLineSearchSetRelax(SNESLineSearch ls, FNRelax relax, FNCholmod chol, PetscReal box_size)
+PetscErrorCode FNLineSearchSetEnergy(SNESLineSearch ls, FNEnergy energy, PetscReal *x, FNRelax relax, FNCholmod chol, PetscReal box_size)
 {
   LineSearch_FN *fn = NULL;
 
   PetscFunctionBeginUser;
   PetscCall(GetContext(ls, &fn));
   if (!fn) PetscFunctionReturn(0);
+  fn->energy      = energy;
+  fn->x           = x;
   fn->relax       = relax;
   fn->chol        = chol;
   fn->largest_cap = box_size;

@@ -142,6 +142,44 @@ static PetscErrorCode Update(FNTerm term, const PetscReal *x, PetscBool *changed
   PetscFunctionReturn(0);
 }
 
+/* A pair the step would bring closer than σ (where the repulsion's energy
+   reaches ε and its curvature is some 40 times the stretching stiffness) is
+   a contact the Newton model did not see: both nodes' steps are scaled to
+   stop at σ (the root of |d + α Δ| = σ), so the contact enters the next
+   Hessian instead of being crushed by this step. */
+static PetscErrorCode LimitStep(FNTerm term, const PetscReal *x, const PetscReal *step, PetscReal *scale)
+{
+  const Repulsion *rep   = (const Repulsion *)term->data;
+  const PetscReal  floor = rep->parameters.form == FN_REPULSION_WCA ? rep->parameters.sigma : 0.9 * rep->parameters.sigma;
+
+  PetscFunctionBeginUser;
+  for (PetscInt e = 0; e < term->n_elements; e++) {
+    const PetscInt p = term->element[2 * e], q = term->element[2 * e + 1];
+    PetscReal      d[3], D[3], dd = 0, dD = 0, DD = 0, r1, alpha, disc;
+
+    for (PetscInt k = 0; k < 3; k++) {
+      d[k] = x[3 * q + k] - x[3 * p + k];
+      D[k] = step[3 * q + k] - step[3 * p + k];
+      dd += d[k] * d[k];
+      dD += d[k] * D[k];
+      DD += D[k] * D[k];
+    }
+    if (dd <= floor * floor || dD >= 0) continue; /* already that close, or moving apart */
+    r1 = dd + 2 * dD + DD;
+    if (r1 >= floor * floor) {
+      /* Ends outside; but does it pass through on the way? Closest approach at -dD/DD. */
+      const PetscReal t = -dD / DD;
+      if (t >= 1 || dd - dD * dD / DD >= floor * floor) continue;
+    }
+    disc  = dD * dD - DD * (dd - floor * floor);
+    alpha = disc > 0 ? (-dD - PetscSqrtReal(disc)) / DD : 0;
+    alpha = PetscMin(PetscMax(alpha, 0), 1);
+    scale[p] = PetscMin(scale[p], alpha);
+    scale[q] = PetscMin(scale[q], alpha);
+  }
+  PetscFunctionReturn(0);
+}
+
 static PetscErrorCode Setup(FNTerm term)
 {
   Repulsion *rep;
@@ -186,6 +224,6 @@ static PetscErrorCode Destroy(FNTerm term)
 PetscErrorCode FNTermCreate_Repulsion(FNTerm term)
 {
   PetscFunctionBeginUser;
-  term->ops = (FNTermOps){Setup, Update, FNPairTermEnergy, FNPairTermHessian, FNPairTermElementState, View, Destroy};
+  term->ops = (FNTermOps){Setup, Update, FNPairTermEnergy, FNPairTermHessian, FNPairTermElementState, View, Destroy, LimitStep};
   PetscFunctionReturn(0);
 }

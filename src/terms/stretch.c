@@ -46,6 +46,6 @@ static PetscErrorCode View(FNTerm term, PetscViewer viewer)
 PetscErrorCode FNTermCreate_Stretch(FNTerm term)
 {
   PetscFunctionBeginUser;
-  term->ops = (FNTermOps){Setup, NULL, FNPairTermEnergy, FNPairTermHessian, FNPairTermElementState, View, NULL};
+  term->ops = (FNTermOps){Setup, NULL, FNPairTermEnergy, FNPairTermHessian, FNPairTermElementState, View, NULL, NULL};
   PetscFunctionReturn(0);
 }

@@ -33,6 +33,13 @@ else echo "not ok ramp_accepts_stall_within_stall_rtol: $(tail -3 "$tmp/log" | t
 if "$bin" ramp -net "$tmp/net.txt" -out "$tmp/stall0" -strain_max 0.01 -ramp_rtol 1e-30 -ramp_atol 0 -ramp_stall_rtol 0 > "$tmp/log" 2>&1; then echo "not ok ramp_stops_on_stall_without_stall_rtol: completed"
 elif grep -q "ramp stopped: no equilibrium found" "$tmp/log"; then echo "ok ramp_stops_on_stall_without_stall_rtol"
 else echo "not ok ramp_stops_on_stall_without_stall_rtol: $(tail -2 "$tmp/log" | tr '\n' '|')"; fi
+# The stop names where the solve is stuck: nodes and their fibrils.
+if grep -qE "the residual sits at nodes [0-9]+( [0-9]+)* \(fibrils [0-9]+( [0-9]+)*\)" "$tmp/log"; then echo "ok ramp_stop_names_the_stuck_region"
+else echo "not ok ramp_stop_names_the_stuck_region: $(tail -1 "$tmp/log")"; fi
+# A curve's states are minima: the lowest_curvature column is filled and not negative.
+if awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; if (!("lowest_curvature" in c)) bad = 1; next }
+  NR > 2 && !($c["lowest_curvature"] + 0 > -1e-8 && $c["lowest_curvature"] != "") { bad = 1 } END { exit bad }' "$tmp/out/curve.csv"; then echo "ok ramp_lowest_curvature_column"
+else echo "not ok ramp_lowest_curvature_column: $(head -3 "$tmp/out/curve.csv" | tr '\n' '|')"; fi
 for case in "-strain_step -1|-strain_step" "-strain_path 0.1,2|-strain_path" "-ramp_rtol 0|-ramp_rtol" "-ramp_stall_rtol 1|-ramp_stall_rtol"; do
   opt=${case%%|*} want=${case#*|}
   # shellcheck disable=SC2086
