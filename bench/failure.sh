@@ -5,9 +5,10 @@
 # ended. With BASELINE=path/to/an/older/fibrilnet the same sample is run
 # with it too, one after the other, and the ratios (baseline / this) are
 # printed: compare the two in one invocation, not against a figure from
-# another day. Issue 4 asks for the default 1500-fibril sample; that takes
-# hours here, so the default scene is the 400-fibril sample of the paper's
-# density (README, Fracture). Set OUT=DIR to keep the runs.
+# another day. The default 1500-fibril sample to failure takes hours here,
+# so the default scene is the 400-fibril sample of the paper's density
+# (README, Fracture). Set OUT=DIR to keep the runs. Columns of curve.csv and
+# fracture.csv are read by their header names.
 # Usage: [BASELINE=old/fibrilnet] [OUT=DIR] bench/failure.sh [ramp options]
 set -eu
 cd "$(dirname "$0")/.."
@@ -33,14 +34,15 @@ run() {
 row() {
   local dir=$out/$1
   awk -F, -v name="$1" -v wall="$(cat "$dir/wall")" -v ended="$(grep -cE '^failed:' "$dir/log")" '
-    FNR == 1 && FILENAME ~ /curve/ { next }
+    FNR == 1 && FILENAME ~ /curve/ { for (i = 1; i <= NF; i++) c[$i] = i; next }
+    FNR == 1 && FILENAME ~ /fracture/ { for (i = 1; i <= NF; i++) f[$i] = i; next }
     FILENAME ~ /curve/ {
       if ($1 != last_strain) increments++; else resolves++
-      last_strain = $1; newton += $9; cg += $10; fact = $11
-      if ($2 > peak) { peak = $2; t_peak = $14 }
-      breaks = $15 + $16
+      last_strain = $1; newton += $c["newton_its"]; cg += $c["linear_its"]; fact = $c["factorizations"]
+      if ($2 > peak) { peak = $2; t_peak = $c["seconds"] }
+      breaks = $c["broken_links"] + $c["broken_segments"]
     }
-    FILENAME ~ /fracture/ && FNR == 2 { avalanches = $7 }
+    FILENAME ~ /fracture/ && FNR == 2 { avalanches = $f["avalanches"] }
     END {
       printf "%-10s %9.1f %9.1f %6d %7d %7d %7d %6d %7d %6d %12.8g %s\n", name, wall, t_peak, increments - 1, resolves, newton, cg, fact, breaks, avalanches, peak, ended ? "failed" : "not failed"
     }' "$dir/curve.csv" "$dir/fracture.csv"
@@ -51,7 +53,7 @@ printf "%-10s %9s %9s %6s %7s %7s %7s %6s %7s %6s %12s %s\n" run wall_s peak_s i
 run this "$bin" "$@"
 row this
 # peak_seconds NAME: when the run reached its peak stress (curve.csv seconds).
-peak_seconds() { awk -F, 'NR > 1 && $2 > p { p = $2; t = $14 } END { print t }' "$out/$1/curve.csv"; }
+peak_seconds() { awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next } $2 > p { p = $2; t = $c["seconds"] } END { print t }' "$out/$1/curve.csv"; }
 if [ -n "${BASELINE:-}" ]; then
   run baseline "$BASELINE" "$@"
   row baseline

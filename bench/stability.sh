@@ -9,10 +9,13 @@
 # to another fibrilnet build, each scene is run with it too, after the
 # current build (one at a time: both use the two cores), and its outcome and
 # time are printed beside.
-# Usage: [BASELINE=old/fibrilnet] [SCENES="regex"] bench/stability.sh
+# FIBRILNET=path runs that build instead of bin/fibrilnet; SCENES=regex only
+# the scenes whose names match.
+# Usage: [FIBRILNET=build] [BASELINE=old/fibrilnet] [SCENES="regex"] bench/stability.sh
 set -u
 cd "$(dirname "$0")/.."
 make -s bin/fibrilnet
+bin=${FIBRILNET:-bin/fibrilnet}
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 dense="-options_file petsc-options/paper-1500.opts -fibrils 400 -box 7.5,8,3.75"
@@ -39,11 +42,12 @@ scenes=(
 )
 
 # Totals over a curve.csv, its columns found by name: Newton iterations,
-# factorisations (the last row's), worst |g|/g0, lowest curvature.
+# factorisations (the last row's), worst |g|/g0, lowest curvature (over the
+# solved states: the start is not checked).
 summarise() {
   awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
-    { newton += $c["newton_its"]; f = $c["factorizations"]; if ($c["relative_gradient"] > worst) worst = $c["relative_gradient"]
-      if ("lowest_curvature" in c && (lowest == "" || $c["lowest_curvature"] < lowest)) lowest = $c["lowest_curvature"] }
+    { newton += $c["newton_its"]; f = $c["factorizations"]; if ($c["relative_gradient"] > worst) worst = $c["relative_gradient"] }
+    NR > 2 && ("lowest_curvature" in c) && (lowest == "" || $c["lowest_curvature"] < lowest) { lowest = $c["lowest_curvature"] }
     END { printf "%7d %8d %12.2e %12s", newton, f, worst, lowest == "" ? "-" : sprintf("%.3g", lowest) }' "$1"
 }
 
@@ -65,7 +69,7 @@ for entry in "${scenes[@]}"; do
   IFS='|' read -r name gen ramp <<< "$entry"
   [[ $name =~ ${SCENES:-.} ]] || continue
   i=$((i + 1))
-  read -r outcome seconds < <(run bin/fibrilnet "$gen" "$ramp" "$tmp/new$i")
+  read -r outcome seconds < <(run "$bin" "$gen" "$ramp" "$tmp/new$i")
   printf "%-22s %-10s %s %9.1f" "$name" "$outcome" "$( [ -f "$tmp/new$i/curve.csv" ] && summarise "$tmp/new$i/curve.csv" || printf "%7s %8s %12s %12s" - - - -)" "$seconds"
   if [ -n "${BASELINE:-}" ]; then
     read -r base_outcome base_seconds < <(run "$BASELINE" "$gen" "$ramp" "$tmp/base$i")

@@ -52,6 +52,10 @@ PetscErrorCode FNEnergyConvexHessian(FNEnergy energy, const PetscReal *x, Mat *P
    n = 0. Energy differences under moves of those nodes alone are then the
    total's, at the cost of the region. */
 PetscErrorCode FNEnergySetRegion(FNEnergy energy, PetscInt n, const PetscInt free_nodes[]);
+/* The free nodes' unknowns u (3 per free node) into the full positions x
+   (3 per node; the prescribed nodes' entries are left alone), and back. */
+void FNEnergyScatterFree(FNEnergy energy, const PetscScalar *u, PetscReal *x);
+void FNEnergyGatherFree(FNEnergy energy, const PetscReal *x, PetscScalar *u);
 /* Scales down, node by node, a step over the free nodes (3 per free node;
    the move is sign * step) where a term's limit_step says it runs into
    what the quadratic model does not see (contacts out of range at x);

@@ -377,6 +377,24 @@ static PetscErrorCode Assemble(FNEnergy e, const PetscReal *x, PetscBool convex,
   PetscFunctionReturn(0);
 }
 
+void FNEnergyScatterFree(FNEnergy e, const PetscScalar *u, PetscReal *x)
+{
+  for (PetscInt node = 0; node < e->net->n_nodes; node++) {
+    const PetscInt d = e->dof[node];
+    if (d >= 0)
+      for (PetscInt k = 0; k < 3; k++) x[3 * node + k] = u[3 * d + k];
+  }
+}
+
+void FNEnergyGatherFree(FNEnergy e, const PetscReal *x, PetscScalar *u)
+{
+  for (PetscInt node = 0; node < e->net->n_nodes; node++) {
+    const PetscInt d = e->dof[node];
+    if (d >= 0)
+      for (PetscInt k = 0; k < 3; k++) u[3 * d + k] = x[3 * node + k];
+  }
+}
+
 PetscErrorCode FNEnergyLimitStep(FNEnergy e, const PetscReal *x, PetscReal sign, PetscScalar *step, PetscInt *limited)
 {
   const PetscInt n = e->net->n_nodes;
@@ -395,7 +413,7 @@ PetscErrorCode FNEnergyLimitStep(FNEnergy e, const PetscReal *x, PetscReal sign,
     if (e->term[t]->ops.limit_step) PetscCall(e->term[t]->ops.limit_step(e->term[t], x, full, scale));
   for (PetscInt node = 0; node < n; node++) {
     const PetscInt d = e->dof[node];
-    if (d < 0 || scale[node] >= 1) continue;
+    if (d < 0 || scale[node] >= 1 || (step[3 * d] == 0 && step[3 * d + 1] == 0 && step[3 * d + 2] == 0)) continue;
     for (PetscInt k = 0; k < 3; k++) step[3 * d + k] *= scale[node];
     (*limited)++;
   }

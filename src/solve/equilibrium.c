@@ -30,11 +30,7 @@ PetscErrorCode FNEquilibriumScatter(FNEquilibrium eq, Vec u)
 
   PetscFunctionBeginUser;
   PetscCall(VecGetArrayRead(u, &a));
-  for (PetscInt n = 0; n < eq->energy->net->n_nodes; n++) {
-    const PetscInt d = eq->energy->dof[n];
-    if (d >= 0)
-      for (PetscInt k = 0; k < 3; k++) eq->x[3 * n + k] = a[3 * d + k];
-  }
+  FNEnergyScatterFree(eq->energy, a, eq->x);
   PetscCall(VecRestoreArrayRead(u, &a));
   PetscFunctionReturn(0);
 }
@@ -45,11 +41,7 @@ PetscErrorCode FNEquilibriumGather(FNEquilibrium eq, const PetscReal *full, Vec 
 
   PetscFunctionBeginUser;
   PetscCall(VecGetArrayWrite(u, &a));
-  for (PetscInt n = 0; n < eq->energy->net->n_nodes; n++) {
-    const PetscInt d = eq->energy->dof[n];
-    if (d >= 0)
-      for (PetscInt k = 0; k < 3; k++) a[3 * d + k] = full[3 * n + k];
-  }
+  FNEnergyGatherFree(eq->energy, full, a);
   PetscCall(VecRestoreArrayWrite(u, &a));
   PetscFunctionReturn(0);
 }

@@ -80,17 +80,12 @@ static PetscErrorCode LimitContacts(SNES snes, LineSearch_FN *fn, Vec X, Vec F, 
 {
   const PetscScalar *x;
   PetscScalar       *y;
-  PetscInt           limited, n;
+  PetscInt           limited;
   PetscReal          limited_slope;
 
   PetscFunctionBeginUser;
-  PetscCall(VecGetLocalSize(X, &n));
   PetscCall(VecGetArrayRead(X, &x));
-  for (PetscInt node = 0; node < fn->energy->net->n_nodes; node++) {
-    const PetscInt d = fn->energy->dof[node];
-    if (d >= 0)
-      for (PetscInt k = 0; k < 3; k++) fn->x[3 * node + k] = x[3 * d + k];
-  }
+  FNEnergyScatterFree(fn->energy, x, fn->x);
   PetscCall(VecRestoreArrayRead(X, &x));
   PetscCall(VecCopy(Y, W));
   PetscCall(VecGetArray(W, &y));

@@ -198,8 +198,7 @@ PetscErrorCode FNRelaxSolve(FNRelax relax, PetscInt n, const PetscInt region[], 
   if (!n) PetscFunctionReturn(0);
   PetscCall(PetscLogEventBegin(event_relax, 0, 0, 0, 0));
   PetscCall(PetscMalloc2(m, &g_region, m, &step));
-  for (PetscInt f = 0; f < e->n_free; f++)
-    for (PetscInt k = 0; k < 3; k++) relax->x[3 * relax->node[f] + k] = u[3 * f + k];
+  FNEnergyScatterFree(e, u, relax->x);
   PetscCall(FNEnergySetRegion(e, n, region));
   PetscCall(FNEnergyEvaluate(e, relax->x, NULL, &E, relax->gradient));
   E_start = E;

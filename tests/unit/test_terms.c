@@ -253,6 +253,95 @@ static PetscErrorCode CheckPrescribedBlock(void)
   PetscFunctionReturn(0);
 }
 
+/* Restricted to a region (FNEnergySetRegion), the energy changes by what
+   the whole network's does when only region nodes move, the gradient on
+   region nodes is the whole one's, and the Hessian values of region rows
+   (FNEnergyAddHessianValues) are the full Hessian's in the region columns. */
+static PetscErrorCode CheckRegion(void)
+{
+  FNNetwork  net;
+  FNEnergy   energy;
+  PetscReal *x, *g_full, *g_region, *dense, E0, E1, R0, R1, err_g = 0, gmax = 0, err_h = 0, hmax = 0;
+  PetscInt   region[3] = {2, 7, 11}, n_values, n;
+  PetscScalar *values;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscOptionsClear(NULL));
+  PetscCall(BuildSmallNetwork(0.02, 0.05, &net));
+  PetscCall(FNEnergyCreate(net, &energy));
+  n = 3 * net->n_nodes;
+  PetscCall(PetscMalloc4(n, &x, n, &g_full, n, &g_region, n * n, &dense));
+  PetscCall(PetscArraycpy(x, net->x, n));
+  PetscCall(Total(energy, x, &E0, g_full));
+  PetscCall(DenseHessian(energy, x, dense));
+  PetscCall(FNEnergySetRegion(energy, 3, region));
+  PetscCall(Total(energy, x, &R0, g_region));
+  for (PetscInt i = 0; i < 3; i++)
+    for (PetscInt k = 0; k < 3; k++) {
+      err_g = PetscMax(err_g, PetscAbsReal(g_region[3 * region[i] + k] - g_full[3 * region[i] + k]));
+      gmax  = PetscMax(gmax, PetscAbsReal(g_full[3 * region[i] + k]));
+    }
+  PetscCall(FNEnergyHessianPattern(energy, x, &n_values));
+  PetscCall(PetscCalloc1(n_values, &values));
+  PetscCall(FNEnergyAddHessianValues(energy, x, values));
+  for (PetscInt i = 0; i < 3; i++) {
+    const PetscInt f = region[i], first = energy->row_start[f], len = energy->row_start[f + 1] - first;
+    for (PetscInt c = first; c < first + len; c++)
+      for (PetscInt r = 0; r < 3; r++)
+        for (PetscInt s = 0; s < 3; s++) {
+          const PetscReal want = dense[(3 * f + r) * n + 3 * energy->column[c] + s];
+          err_h                = PetscMax(err_h, PetscAbsReal(values[9 * first + r * 3 * len + 3 * (c - first) + s] - want));
+          hmax                 = PetscMax(hmax, PetscAbsReal(want));
+        }
+  }
+  for (PetscInt i = 0; i < 3; i++)
+    for (PetscInt k = 0; k < 3; k++) x[3 * region[i] + k] += 0.003 * (k + 1) * (i % 2 ? -1 : 1);
+  PetscCall(Total(energy, x, &R1, NULL));
+  PetscCall(FNEnergySetRegion(energy, 0, NULL));
+  PetscCall(Total(energy, x, &E1, NULL));
+  CheckReport((PetscBool)(PetscAbsReal((R1 - R0) - (E1 - E0)) <= 1e-12 * PetscMax(1, PetscAbsReal(E1 - E0)) && E1 != E0), "region_energy_change_is_the_networks", "region %g, network %g", (double)(R1 - R0), (double)(E1 - E0));
+  CheckReport((PetscBool)(gmax > 0 && err_g <= 1e-13 * gmax), "region_gradient_is_the_networks", "max difference %g, max |g| %g", (double)err_g, (double)gmax);
+  CheckReport((PetscBool)(hmax > 0 && err_h <= 1e-13 * hmax), "region_hessian_rows_are_the_networks", "max difference %g, max |H| %g", (double)err_h, (double)hmax);
+  PetscCall(PetscFree(values));
+  PetscCall(PetscFree4(x, g_full, g_region, dense));
+  PetscCall(FNEnergyDestroy(&energy));
+  PetscCall(FNNetworkDestroy(&net));
+  PetscFunctionReturn(0);
+}
+
+/* The contact-aware step limit: node 0 of fibril 0 stepping 0.06 um straight
+   at the node of fibril 1 0.08 um away stops where the pair is sigma apart;
+   a step away from it, and every other node's, is left whole. */
+static PetscErrorCode CheckStepLimit(void)
+{
+  FNNetwork    net;
+  FNEnergy     energy;
+  PetscScalar *step;
+  PetscReal    E, d[3], r_before, r_after;
+  PetscInt     n, limited, p = 3, q = 7 + 3, others_scaled = 0;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscOptionsClear(NULL));
+  PetscCall(PetscOptionsSetValue(NULL, "-terms", "stretch,repulsion"));
+  PetscCall(BuildSmallNetwork(0, 0.05, &net));
+  PetscCall(FNEnergyCreate(net, &energy));
+  n = 3 * net->n_nodes;
+  PetscCall(FNEnergyEvaluate(energy, net->x, NULL, &E, NULL)); /* the pair list */
+  PetscCall(PetscCalloc1(n, &step));
+  PetscCall(FNSeparation(net->x, p, q, d, &r_before));
+  for (PetscInt k = 0; k < 3; k++) step[3 * p + k] = 0.06 * d[k] / r_before;
+  step[3 * 20 + 1] = 0.04; /* a node far from any contact */
+  PetscCall(FNEnergyLimitStep(energy, net->x, 1, step, &limited));
+  for (PetscInt k = 0; k < 3; k++) net->x[3 * p + k] += step[3 * p + k];
+  PetscCall(FNSeparation(net->x, p, q, d, &r_after));
+  others_scaled = step[3 * 20 + 1] != 0.04;
+  CheckReport((PetscBool)(limited == 1 && PetscAbsReal(r_after - 0.075) < 1e-12 && !others_scaled), "contact_step_stops_at_sigma", "pair %g um apart before, %g after (sigma 0.075), %" PetscInt_FMT " nodes limited", (double)r_before, (double)r_after, limited);
+  PetscCall(PetscFree(step));
+  PetscCall(FNEnergyDestroy(&energy));
+  PetscCall(FNNetworkDestroy(&net));
+  PetscFunctionReturn(0);
+}
+
 /* A generated network is at rest: every term's energy and gradient vanish,
    and rigid rotations join translations in the Hessian's null space. */
 static PetscErrorCode CheckRestState(void)
@@ -331,6 +420,8 @@ int main(int argc, char **argv)
   PetscCall(CheckTerm("link_bilinear", "link", "-link_law", "bilinear", 0.08));
   PetscCall(CheckTerm("all_terms", "stretch,bend,repulsion,link", NULL, NULL, 0.05));
   PetscCall(CheckPrescribedBlock());
+  PetscCall(CheckRegion());
+  PetscCall(CheckStepLimit());
   PetscCall(CheckRestState());
   PetscCall(CheckContinuity());
   PetscCall(PetscOptionsClear(NULL));
