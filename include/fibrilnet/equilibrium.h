@@ -107,6 +107,11 @@ PetscErrorCode FNEquilibriumGradientNorm(FNEquilibrium eq, Vec u, PetscReal *gno
 /* Newton from the solution vector to |g| <= rtol g0 (or atol), with scale
    times the -snes_max_it iterations (a re-solve after breaks may need many). */
 PetscErrorCode FNEquilibriumSolve(FNEquilibrium eq, PetscReal g0, PetscInt scale, FNEquilibriumOutcome *outcome);
+/* g = the gradient at u (free nodes) with the current prescribed positions. */
+PetscErrorCode FNEquilibriumGradient(FNEquilibrium eq, Vec u, Vec g);
+/* H t = b, H the Hessian at the solution, by CG with the factor the solves
+   have, to rtol (a tangent of the equilibrium path). */
+PetscErrorCode FNEquilibriumTangentSolve(FNEquilibrium eq, Vec b, Vec t, PetscReal rtol);
 /* The next solve starts with a fresh factor. */
 PetscErrorCode FNEquilibriumRequestRefactor(FNEquilibrium eq);
 /* Factorisations so far (0 without the CHOLMOD preconditioner), and the

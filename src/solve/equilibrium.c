@@ -254,6 +254,33 @@ PetscErrorCode FNEquilibriumGradientNorm(FNEquilibrium eq, Vec u, PetscReal *gno
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode FNEquilibriumTangentSolve(FNEquilibrium eq, Vec b, Vec t, PetscReal rtol)
+{
+  KSP       ksp;
+  Mat       H, P;
+  PetscReal newton_rtol;
+
+  PetscFunctionBeginUser;
+  PetscCall(SNESGetKSP(eq->snes, &ksp));
+  /* The Hessian at the solution, and its convex part if a factor is due
+     (a relaxation's new pattern may have cleared the old values). */
+  PetscCall(SNESGetJacobian(eq->snes, &H, &P, NULL, NULL));
+  PetscCall(FormHessian(eq->snes, eq->u, H, P, eq));
+  PetscCall(KSPSetOperators(ksp, H, P));
+  PetscCall(KSPGetTolerances(ksp, &newton_rtol, NULL, NULL, NULL));
+  PetscCall(KSPSetTolerances(ksp, rtol, PETSC_DEFAULT, PETSC_DEFAULT, PETSC_DEFAULT));
+  PetscCall(KSPSolve(ksp, b, t));
+  PetscCall(KSPSetTolerances(ksp, newton_rtol, PETSC_DEFAULT, PETSC_DEFAULT, PETSC_DEFAULT));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNEquilibriumGradient(FNEquilibrium eq, Vec u, Vec g)
+{
+  PetscFunctionBeginUser;
+  PetscCall(FormGradient(eq->snes, u, g, eq));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode FNEquilibriumRequestRefactor(FNEquilibrium eq)
 {
   PetscFunctionBeginUser;

@@ -8,6 +8,9 @@
    between solves, each avalanche re-solved at the same strain. */
 #include "fibrilnet.h"
 
+typedef enum { FN_PREDICTOR_SECANT, FN_PREDICTOR_TANGENT } FNRampPredictor;
+static const char *const predictors[] = {"secant", "tangent", "FNRampPredictor", "FN_PREDICTOR_", NULL};
+
 struct _p_FNRamp {
   FNEnergy   energy;
   FNNetwork  net;
@@ -20,10 +23,13 @@ struct _p_FNRamp {
   PetscReal path[32]; /* strains to ramp through in turn, from 0 */
   PetscInt  n_path;
   PetscInt  easy_its;
+  FNRampPredictor predictor;
 
   FNEquilibrium eq;
   Vec           u; /* the equilibrium solve's unknowns (eq's) */
   Vec           u_saved, u_previous, u_trial;
+  Vec           tangent, g_work; /* du/dε at the last equilibrium (FN_PREDICTOR_TANGENT); workspace */
+  PetscBool     have_tangent;
   PetscReal     g0;         /* gradient norm the increment starts from, at least nominal_g0 */
   PetscReal     nominal_g0; /* g0 of the last increment scaled to a nominal one (-strain_step) */
   PetscInt      n_stops;
@@ -80,8 +86,10 @@ static PetscErrorCode ReadOptions(FNRamp ramp)
   PetscCall(PetscOptionsReal("-strain_step_max", "Largest increment the step control may grow to", NULL, ramp->strain_step_max, &ramp->strain_step_max, NULL));
   ramp->strain_step_min = 1e-4 * ramp->strain_step;
   PetscCall(PetscOptionsReal("-strain_step_min", "Smallest increment before the ramp gives up", NULL, ramp->strain_step_min, &ramp->strain_step_min, NULL));
+  ramp->predictor = FN_PREDICTOR_TANGENT;
+  PetscCall(PetscOptionsEnum("-ramp_predictor", "First guess at each increment: tangent (du/deps at the last equilibrium, one linear solve) or secant (the last increment's displacement, scaled)", NULL, predictors, (PetscEnum)ramp->predictor, (PetscEnum *)&ramp->predictor, NULL));
   ramp->easy_its = 4;
-  PetscCall(PetscOptionsInt("-ramp_easy_its", "An increment solved in at most this many Newton iterations lets the next one grow", NULL, ramp->easy_its, &ramp->easy_its, NULL));
+  PetscCall(PetscOptionsInt("-ramp_easy_its", "An increment solved in at most this many Newton iterations lets the next one grow (below -strain_step, after a cut, any converged one does)", NULL, ramp->easy_its, &ramp->easy_its, NULL));
   PetscOptionsEnd();
   PetscCheck(ramp->strain_max != 0 && !PetscIsInfOrNanReal(ramp->strain_max), PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-strain_max %g: expected a non-zero strain", (double)ramp->strain_max);
   PetscCheck(ramp->n_path > 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-strain_path: expected at least one strain");
@@ -123,6 +131,8 @@ PetscErrorCode FNRampCreate(FNEnergy energy, FNRamp *ramp_out)
   PetscCall(VecDuplicate(ramp->u, &ramp->u_saved));
   PetscCall(VecDuplicate(ramp->u, &ramp->u_previous));
   PetscCall(VecDuplicate(ramp->u, &ramp->u_trial));
+  PetscCall(VecDuplicate(ramp->u, &ramp->tangent));
+  PetscCall(VecDuplicate(ramp->u, &ramp->g_work));
   PetscCall(FNFractureCreate(net, &ramp->fracture));
   *ramp_out = ramp;
   PetscFunctionReturn(0);
@@ -147,6 +157,8 @@ PetscErrorCode FNRampDestroy(FNRamp *ramp)
   PetscCall(VecDestroy(&(*ramp)->u_saved));
   PetscCall(VecDestroy(&(*ramp)->u_previous));
   PetscCall(VecDestroy(&(*ramp)->u_trial));
+  PetscCall(VecDestroy(&(*ramp)->tangent));
+  PetscCall(VecDestroy(&(*ramp)->g_work));
   PetscCall(PetscFree3((*ramp)->x, (*ramp)->x_reference, (*ramp)->gradient));
   PetscCall(PetscFree((*ramp)->stops));
   PetscCall(FNFractureDestroy(&(*ramp)->fracture));
@@ -188,12 +200,38 @@ static PetscErrorCode MakeRow(FNRamp ramp, const FNEquilibriumOutcome *solve, Pe
   PetscFunctionReturn(0);
 }
 
-/* First guess at a new strain: the last increment's displacement, scaled
-   (secant), or an affine stretch between the grips at the first increment. */
+/* du/dε at the equilibrium just accepted: H du/dε = -∂g/∂ε, with ∂g/∂ε the
+   change of the gradient under a grip move of 1e-6 strain, by one CG solve
+   with the factor the Newton solves have. Measured against the secant: 49
+   against 58 Newton iterations on a 750-fibril sample 0-3 %, 51 against 55
+   at 1500 fibrils 0-2 % (README, The strain ramp). */
+static PetscErrorCode Tangent(FNRamp ramp)
+{
+  const PetscReal delta = 1e-6, strain = ramp->strain;
+
+  PetscFunctionBeginUser;
+  PetscCall(SetPrescribed(ramp, strain + delta));
+  PetscCall(FNEquilibriumGradient(ramp->eq, ramp->u, ramp->g_work));
+  PetscCall(SetPrescribed(ramp, strain - delta));
+  PetscCall(FNEquilibriumGradient(ramp->eq, ramp->u, ramp->tangent));
+  PetscCall(VecAXPBY(ramp->g_work, -1 / (2 * delta), 1 / (2 * delta), ramp->tangent)); /* ∂g/∂ε */
+  PetscCall(SetPrescribed(ramp, strain));
+  PetscCall(FNEquilibriumTangentSolve(ramp->eq, ramp->g_work, ramp->tangent, 1e-3));
+  PetscCall(VecScale(ramp->tangent, -1));
+  PetscCall(FNEquilibriumScatter(ramp->eq, ramp->u));
+  ramp->have_tangent = PETSC_TRUE;
+  PetscFunctionReturn(0);
+}
+
+/* First guess at a new strain: along the tangent (the default), the last
+   increment's displacement, scaled (secant), or an affine stretch between
+   the grips at the first increment. */
 static PetscErrorCode Predict(FNRamp ramp, PetscBool have_previous, PetscReal step, PetscReal previous_step)
 {
   PetscFunctionBeginUser;
-  if (have_previous) {
+  if (ramp->predictor == FN_PREDICTOR_TANGENT && ramp->have_tangent) {
+    PetscCall(VecWAXPY(ramp->u, step, ramp->tangent, ramp->u_saved));
+  } else if (have_previous) {
     PetscCall(VecAXPBYPCZ(ramp->u, step / previous_step, -step / previous_step, 1, ramp->u_saved, ramp->u_previous));
   } else {
     PetscScalar *a;
@@ -458,9 +496,11 @@ static PetscErrorCode Increment(FNRamp ramp, Walk *w, PetscReal goal, PetscLogDo
     w->have_previous = PETSC_TRUE;
     w->strain        = target;
     PetscCall(Accept(ramp, &solve, t_start, w->travelled / w->path_length, monitor, ctx, &row, failure));
-    if (!w->locating && solve.newton_its <= ramp->easy_its) w->step = PetscMin(1.5 * w->step, ramp->strain_step_max);
-    if (!ramp->fracture) PetscFunctionReturn(0);
-    if (new_ratio >= 1) {
+    /* Easy increments grow the next; below the nominal increment (cut after
+       a failure) any converged one does, back toward it: otherwise one hard
+       spot leaves the rest of the ramp at its tiny steps. */
+    if (!w->locating && (solve.newton_its <= ramp->easy_its || w->step < ramp->strain_step)) w->step = PetscMin(1.5 * w->step, solve.newton_its <= ramp->easy_its ? ramp->strain_step_max : ramp->strain_step);
+    if (ramp->fracture && new_ratio >= 1) {
       /* The secant predictor keeps the last increment's displacement per
          unit strain: u_previous moves with the avalanche's relaxation, so
          the crack's opening is not extrapolated. */
@@ -476,6 +516,7 @@ static PetscErrorCode Increment(FNRamp ramp, Walk *w, PetscReal goal, PetscLogDo
     } else if (w->locating) w->step = FNFractureAimBySlope(ramp->fracture, new_ratio, slope, ramp->strain_step_min, w->nominal_step);
     w->ratio = new_ratio;
   }
+  if (ramp->predictor == FN_PREDICTOR_TANGENT && !*failure) PetscCall(Tangent(ramp));
   PetscFunctionReturn(0);
 }
 
