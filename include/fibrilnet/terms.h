@@ -113,7 +113,10 @@ PetscErrorCode FNLinkParametersFromOptions(FNLinkParameters *p);
 /* φ(r), φ'(r), φ''(r) of one link spring of rest length b. */
 void FNLinkPotential(const FNLinkParameters *p, PetscReal b, PetscReal r, PetscReal *phi, PetscReal *dphi, PetscReal *d2phi);
 
-typedef enum { FN_REPULSION_WCA, FN_REPULSION_CUT } FNRepulsionForm;
+/* wca: cut at 2^(1/6)σ and shifted (energy and force continuous); cut: the
+   paper's, at σ unshifted (the force jumps); wca_c2: WCA less
+   ½φ''(r_c)(r − r_c)², so its curvature too is continuous at the cut-off. */
+typedef enum { FN_REPULSION_WCA, FN_REPULSION_CUT, FN_REPULSION_WCA_C2 } FNRepulsionForm;
 extern const char *const FNRepulsionForms[];
 typedef struct {
   FNRepulsionForm form;

@@ -79,6 +79,7 @@ static PetscErrorCode ExportSetUp(FNNetwork net, Export *ex)
   PetscCheck(ex->link.law == FN_LINK_LINEAR, PETSC_COMM_SELF, PETSC_ERR_SUP,
              "-link_law bilinear: the LAMMPS export supports only linear links; a bilinear spring (k1 = %.6g N/m, k2 = %.6g N/m above strain %.6g) is not a harmonic bond, and Debian's LAMMPS has no bond style for it", (double)ex->link.k1,
              (double)ex->link.k2, (double)ex->link.strain1);
+  PetscCheck(ex->repulsion.form != FN_REPULSION_WCA_C2, PETSC_COMM_SELF, PETSC_ERR_SUP, "-repulsion wca_c2: the LAMMPS export supports wca and cut, which are LAMMPS's lj/cut (shifted or not); wca_c2 has no pair style there");
   ex->cutoff = FNRepulsionRange(&ex->repulsion);
   PetscCheck(net->n_nodes > 0, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "The network has %" PetscInt_FMT " nodes: nothing to export", net->n_nodes);
 

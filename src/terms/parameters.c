@@ -2,7 +2,7 @@
    generator, the energy terms and the LAMMPS export. Units: MPa, µm, pJ, N/m. */
 #include "fibrilnet.h"
 
-const char *const FNRepulsionForms[] = {"wca", "cut", "FNRepulsionForm", "FN_REPULSION_", NULL};
+const char *const FNRepulsionForms[] = {"wca", "cut", "wca_c2", "FNRepulsionForm", "FN_REPULSION_", NULL};
 const char *const FNLinkLaws[]       = {"linear", "bilinear", "FNLinkLaw", "FN_LINK_", NULL};
 
 static PetscErrorCode CheckPositive(const char option[], PetscReal value)
@@ -53,7 +53,7 @@ PetscErrorCode FNRepulsionParametersFromOptions(FNRepulsionParameters *p)
   PetscFunctionBeginUser;
   PetscOptionsBegin(PETSC_COMM_WORLD, NULL, "Repulsion between nodes of different fibrils", NULL);
   p->form = FN_REPULSION_WCA;
-  PetscCall(PetscOptionsEnum("-repulsion", "Form: wca (cut at 2^(1/6) sigma, shifted: smooth) or cut (the paper's, cut at sigma: force jumps)", NULL, FNRepulsionForms, (PetscEnum)p->form, (PetscEnum *)&p->form, NULL));
+  PetscCall(PetscOptionsEnum("-repulsion", "Form: wca (cut at 2^(1/6) sigma, shifted: smooth), cut (the paper's, cut at sigma: force jumps) or wca_c2 (wca with its curvature continuous at the cut-off too)", NULL, FNRepulsionForms, (PetscEnum)p->form, (PetscEnum *)&p->form, NULL));
   p->epsilon = 0.165;
   PetscCall(PetscOptionsReal("-lj_epsilon", "Lennard-Jones epsilon (pJ)", NULL, p->epsilon, &p->epsilon, NULL));
   p->sigma = 0.075;
@@ -66,16 +66,25 @@ PetscErrorCode FNRepulsionParametersFromOptions(FNRepulsionParameters *p)
 
 PetscReal FNRepulsionRange(const FNRepulsionParameters *p)
 {
-  return p->form == FN_REPULSION_WCA ? PetscPowReal(2.0, 1.0 / 6.0) * p->sigma : p->sigma;
+  return p->form == FN_REPULSION_CUT ? p->sigma : PetscPowReal(2.0, 1.0 / 6.0) * p->sigma;
 }
 
 void FNRepulsionPotential(const FNRepulsionParameters *p, PetscReal r, PetscReal *phi, PetscReal *dphi, PetscReal *d2phi)
 {
   const PetscReal s2 = PetscSqr(p->sigma / r), s6 = s2 * s2 * s2, s12 = s6 * s6;
 
-  *phi   = 4 * p->epsilon * (s12 - s6) + (p->form == FN_REPULSION_WCA ? p->epsilon : 0);
+  *phi   = 4 * p->epsilon * (s12 - s6) + (p->form == FN_REPULSION_CUT ? 0 : p->epsilon);
   *dphi  = 4 * p->epsilon * (-12 * s12 + 6 * s6) / r;
   *d2phi = 4 * p->epsilon * (156 * s12 - 42 * s6) / (r * r);
+  if (p->form == FN_REPULSION_WCA_C2) {
+    /* WCA's curvature at its cut-off r_c is 72 ε / r_c² (≈ 1676 N/m by
+       default): taken off as a parabola about r_c, which keeps the energy
+       and the force zero there and leaves the curvature continuous. */
+    const PetscReal rc = PetscPowReal(2.0, 1.0 / 6.0) * p->sigma, c = 72 * p->epsilon / (rc * rc);
+    *phi -= 0.5 * c * (r - rc) * (r - rc);
+    *dphi -= c * (r - rc);
+    *d2phi -= c;
+  }
 }
 
 PetscErrorCode FNLinkParametersFromOptions(FNLinkParameters *p)

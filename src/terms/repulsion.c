@@ -150,7 +150,7 @@ static PetscErrorCode Update(FNTerm term, const PetscReal *x, PetscBool *changed
 static PetscErrorCode LimitStep(FNTerm term, const PetscReal *x, const PetscReal *step, PetscReal *scale)
 {
   const Repulsion *rep   = (const Repulsion *)term->data;
-  const PetscReal  floor = rep->parameters.form == FN_REPULSION_WCA ? rep->parameters.sigma : 0.9 * rep->parameters.sigma;
+  const PetscReal  floor = rep->parameters.form == FN_REPULSION_CUT ? 0.9 * rep->parameters.sigma : rep->parameters.sigma;
 
   PetscFunctionBeginUser;
   for (PetscInt e = 0; e < term->n_elements; e++) {

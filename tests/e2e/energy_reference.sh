@@ -461,6 +461,7 @@ else:
 cases = [
     ("default", []),
     ("cut", ["-repulsion", "cut"]),
+    ("wca_c2", ["-repulsion", "wca_c2"]),
     ("bilinear", ["-link_law", "bilinear"]),
     ("options", ["-repulsion", "cut", "-link_law", "bilinear", "-k_stretch", "250", "-k_bend", "0.5",
                  "-lj_epsilon", "0.2", "-lj_sigma", "0.08", "-link_k", "20", "-link_k2", "900",

@@ -106,6 +106,11 @@ for case in "-link_prob 1.5|-link_prob 1.5" "-fibrils 0|-fibrils 0" "-box 1,2|-b
   else echo "not ok bad_option $opt: $(head -c 300 "$tmp/err" | tr '\n' '|')"; fi
 done
 
+# The LAMMPS export has no pair style for the wca_c2 repulsion: one line saying so.
+if "$bin" export -net "$good" -repulsion wca_c2 -out "$tmp/lmp" 2> "$tmp/err" >/dev/null; then echo "not ok export_rejects_wca_c2: accepted"
+elif [ "$(wc -l < "$tmp/err")" -eq 1 ] && grep -q -- "-repulsion wca_c2" "$tmp/err"; then echo "ok export_rejects_wca_c2"
+else echo "not ok export_rejects_wca_c2: $(head -c 300 "$tmp/err" | tr '\n' '|')"; fi
+
 # A failing run leaves an existing output file as it was.
 cp "$good" "$tmp/keep.txt"
 "$bin" generate -fibrils 0 -net_out "$tmp/keep.txt" 2>/dev/null

@@ -15,7 +15,7 @@ Options (scaled units: um, uN, pJ, N/m = uN/um):
   -segment_length a      um (default 0.15)
   -k_stretch k           overrides k_f = pi E d^2 / (4 a)
   -k_bend K              overrides K = 3 pi E d^4 / (64 a)
-  -repulsion wca|cut     default wca
+  -repulsion wca|cut|wca_c2  default wca
   -lj_epsilon eps        pJ (default 0.165)
   -lj_sigma sigma        um (default 0.075)
   -link_law linear|bilinear   default linear
@@ -165,8 +165,8 @@ def parse_args(argv):
         if t not in TERMS:
             raise InputError("-terms: unknown term %s" % t)
     opt["terms"] = set(terms)
-    if opt["repulsion"] not in ("wca", "cut"):
-        raise InputError("-repulsion: expected wca or cut, got %s" % opt["repulsion"])
+    if opt["repulsion"] not in ("wca", "cut", "wca_c2"):
+        raise InputError("-repulsion: expected wca, cut or wca_c2, got %s" % opt["repulsion"])
     if opt["link_law"] not in ("linear", "bilinear"):
         raise InputError("-link_law: expected linear or bilinear, got %s" % opt["link_law"])
     E, d, a = opt["fibril_modulus"], opt["fibril_diameter"], opt["segment_length"]
@@ -294,10 +294,12 @@ def near_pairs(x, fib, rc):
 def term_repulsion(net, opt, g):
     x, fib = net["x"], net["fibril"]
     eps, sig = opt["lj_epsilon"], opt["lj_sigma"]
-    if opt["repulsion"] == "wca":
+    if opt["repulsion"] in ("wca", "wca_c2"):
         rc, shift = 2.0 ** (1.0 / 6.0) * sig, eps
     else:
         rc, shift = sig, 0.0
+    # wca_c2: WCA less (c/2)(r - rc)^2, c its curvature at rc, 72 eps / rc^2
+    c2 = 72.0 * eps / (rc * rc) if opt["repulsion"] == "wca_c2" else 0.0
     es = []
     for i, j in near_pairs(x, fib, rc):
         d = _sub(x[j], x[i])
@@ -306,8 +308,8 @@ def term_repulsion(net, opt, g):
             continue
         s6 = (sig / r) ** 6
         s12 = s6 * s6
-        es.append(4.0 * eps * (s12 - s6) + shift)
-        de = 24.0 * eps / r * (s6 - 2.0 * s12)  # dE/dr
+        es.append(4.0 * eps * (s12 - s6) + shift - 0.5 * c2 * (r - rc) ** 2)
+        de = 24.0 * eps / r * (s6 - 2.0 * s12) - c2 * (r - rc)  # dE/dr
         f = de / r
         _add(g, j, f, d)
         _add(g, i, -f, d)

@@ -406,6 +406,26 @@ static PetscErrorCode CheckContinuity(void)
   FNRepulsionPotential(&rep, range, &phi_lo, &f_lo, &k_lo);
   CheckReport((PetscBool)(PetscAbsReal(phi_lo) <= 1e-14 * rep.epsilon && CheckClose(-f_lo, 24 * rep.epsilon / rep.sigma, 1e-12, 24 * rep.epsilon / rep.sigma)), "cut_repulsion_energy_continuous_force_jumps",
               "phi %g pJ, force %g uN at r = sigma (expected jump %g)", (double)phi_lo, (double)f_lo, (double)(24 * rep.epsilon / rep.sigma));
+  /* WCA's curvature jumps by 72 eps / r_c^2 at its cut-off; wca_c2's does not,
+     and it stays repulsive (positive energy, force pushing apart) inside. */
+  PetscCall(PetscOptionsSetValue(NULL, "-repulsion", "wca"));
+  PetscCall(FNRepulsionParametersFromOptions(&rep));
+  range = FNRepulsionRange(&rep);
+  FNRepulsionPotential(&rep, range, &phi_lo, &f_lo, &k_lo);
+  CheckReport((PetscBool)CheckClose(k_lo, 72 * rep.epsilon / (range * range), 1e-12, 72 * rep.epsilon / (range * range)), "wca_curvature_jumps_at_cutoff", "curvature %g N/m at the cut-off, 72 eps/r_c^2 = %g", (double)k_lo, (double)(72 * rep.epsilon / (range * range)));
+  PetscCall(PetscOptionsSetValue(NULL, "-repulsion", "wca_c2"));
+  PetscCall(FNRepulsionParametersFromOptions(&rep));
+  FNRepulsionPotential(&rep, range, &phi_lo, &f_lo, &k_lo);
+  {
+    PetscBool repulsive = PETSC_TRUE;
+    for (PetscReal r = 0.7 * rep.sigma; r < range; r += 0.001 * rep.sigma) {
+      PetscReal phi, f, k;
+      FNRepulsionPotential(&rep, r, &phi, &f, &k);
+      repulsive = (PetscBool)(repulsive && phi > 0 && f < 0);
+    }
+    CheckReport((PetscBool)(PetscAbsReal(phi_lo) <= 1e-14 * rep.epsilon && PetscAbsReal(f_lo) <= 1e-12 * rep.epsilon / rep.sigma && PetscAbsReal(k_lo) <= 1e-9 * rep.epsilon / PetscSqr(rep.sigma) && repulsive), "wca_c2_energy_force_curvature_vanish_at_cutoff",
+                "phi %g pJ, force %g uN, curvature %g N/m at r = %g; repulsive inside %d", (double)phi_lo, (double)f_lo, (double)k_lo, (double)range, (int)repulsive);
+  }
   PetscFunctionReturn(0);
 }
 
@@ -416,6 +436,7 @@ int main(int argc, char **argv)
   PetscCall(CheckTerm("bend", "bend", NULL, NULL, 0.05));
   PetscCall(CheckTerm("repulsion_wca", "repulsion", NULL, NULL, 0.05));
   PetscCall(CheckTerm("repulsion_cut", "repulsion", "-repulsion", "cut", 0.05));
+  PetscCall(CheckTerm("repulsion_wca_c2", "repulsion", "-repulsion", "wca_c2", 0.05));
   PetscCall(CheckTerm("link_linear", "link", NULL, NULL, 0.05));
   PetscCall(CheckTerm("link_bilinear", "link", "-link_law", "bilinear", 0.08));
   PetscCall(CheckTerm("all_terms", "stretch,bend,repulsion,link", NULL, NULL, 0.05));
