@@ -6,6 +6,10 @@ PETSC_LIBS   := $(shell pkg-config --libs SLEPc)
 CFLAGS  ?= -O2 -g
 CFLAGS  += -std=gnu11 -Wall -Wextra -Wno-unused-parameter -Iinclude -I/usr/include/suitesparse $(PETSC_CFLAGS)
 LDLIBS   = $(PETSC_LIBS) -lcholmod -lmetis -llapack -lblas -lm
+# make WERROR=1: warnings are errors (CI).
+ifdef WERROR
+CFLAGS  += -Werror
+endif
 
 SOURCES  := $(filter-out src/cli/main.c,$(wildcard src/*/*.c))
 OBJECTS  := $(SOURCES:%.c=build/%.o)
@@ -37,10 +41,15 @@ build/bench/%: bench/%.c build/libfibrilnet.a $(HEADERS)
 test: all
 	@tests/run
 
+FORMATTED := $(wildcard src/*/*.c include/*.h include/fibrilnet/*.h tests/unit/*.c tests/unit/*.h bench/*.c)
 format:
-	clang-format -i $(wildcard src/*/*.c include/*.h include/fibrilnet/*.h tests/unit/*.c tests/unit/*.h bench/*.c)
+	clang-format -i $(FORMATTED)
+
+# Fails, naming the files, when clang-format would change any (CI).
+format-check:
+	@clang-format --dry-run -Werror $(FORMATTED)
 
 clean:
 	rm -rf build bin
 
-.PHONY: all test format clean
+.PHONY: all test format format-check clean

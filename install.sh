@@ -2,9 +2,10 @@
 # Installs what fibrilnet needs from Debian's packages (run as root), only if
 # something is missing: PETSc 3.18, CHOLMOD, METIS, OpenBLAS (the reference
 # BLAS makes CHOLMOD many times slower), gnuplot for plots, LAMMPS for
-# comparisons, python3 for the independent reference in the tests.
+# comparisons, python3 for the independent reference in the tests, clang-format
+# for the format check in CI.
 set -eu
-packages="make gcc pkg-config petsc-dev slepc-dev libsuitesparse-dev libmetis-dev libblas-dev liblapack-dev libopenblas0-pthread gnuplot-nox lammps python3 bc"
+packages="make gcc clang-format pkg-config petsc-dev slepc-dev libsuitesparse-dev libmetis-dev libblas-dev liblapack-dev libopenblas0-pthread gnuplot-nox lammps python3 bc"
 missing=""
 for p in $packages; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Ensemble speed-up: the same ensemble (M samples to failure) on 1 and on 2
 # MPI ranks, in one run, with wall times, the speed-up and a check that both
-# give the same statistics. Issue 5 asks for 30 samples of the 750-fibril
+# give the same statistics. The default is 30 samples of the 750-fibril
 # scene; SAMPLES and SCENE override the defaults (e.g. a small scene, to see
 # the speed-up in minutes).
 # Usage: [SAMPLES=30] [SCENE="-options_file petsc-options/paper-750.opts ..."] bench/ensemble.sh [more options]

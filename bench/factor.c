@@ -90,7 +90,7 @@ int main(int argc, char **argv)
   PetscReal  E;
   PetscInt   threads = 2;
   Mat        P;
-  double     base   = 0;
+  double     base      = 0;
   const int  rows[][2] = {{CHOLMOD_METIS, 1}, {CHOLMOD_AMD, 1}, {CHOLMOD_METIS, 1}, {CHOLMOD_NESDIS, 1}, {0, 0}, {0, 3}};
 
   PetscCall(PetscInitialize(&argc, &argv, NULL, NULL));
@@ -121,14 +121,14 @@ int main(int argc, char **argv)
        double (CHOLMOD's) and in single precision: iterations to 1e-1 and 1e-8. */
     PetscPrintf(PETSC_COMM_WORLD, "%-34s %10s %10s %10s\n", "preconditioner solves", "its_1e-1", "its_1e-8", "seconds");
     for (int single = 0; single < 2; single++) {
-      KSP       ksp;
-      PC        pc;
-      FNCholmod chol;
-      Mat       H;
-      Vec       b, x;
+      KSP         ksp;
+      PC          pc;
+      FNCholmod   chol;
+      Mat         H;
+      Vec         b, x;
       PetscRandom rng;
-      PetscInt  its[2];
-      double    t0;
+      PetscInt    its[2];
+      double      t0;
       PetscCall(PetscOptionsSetValue(NULL, "-cholmod_single_solve", single ? "true" : "false"));
       PetscCall(FNEnergyHessian(energy, net->x, &H));
       PetscCall(FNEnergyConvexHessian(energy, net->x, &P));

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Error of the stress curve against run time (issue 3). Sweeps the strain
+# Error of the stress curve against run time. Sweeps the strain
 # increment (-strain_step, with -strain_step_max equal, so every increment has
 # that size) and the Newton tolerance (-ramp_rtol) on one network and compares
 # each run's stress with a tightly converged reference ramp on the same

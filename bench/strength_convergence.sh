@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Convergence of the strength sigma_c (issue 4): the peak stress of a ramp to
+# Convergence of the strength sigma_c: the peak stress of a ramp to
 # failure against the strain increment, with the first-break location off
 # (-break_locate false: breaks are found at the end of whatever increment
 # overshot them) and on (-break_locate_rtol r: an overshooting increment is

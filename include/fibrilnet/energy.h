@@ -22,8 +22,8 @@ typedef struct {
   PetscInt *stride; /* per node: 3 * its row length */
   PetscInt *base[FN_MAX_TERMS];
   PetscBool offsets_stale[FN_MAX_TERMS]; /* base[t] not computed for term t's current elements */
-  Mat       H, H_convex;    /* the Hessian and its element-wise convex part */
-  PetscInt  pattern_builds; /* how often the pattern was (re)built */
+  Mat       H, H_convex;                 /* the Hessian and its element-wise convex part */
+  PetscInt  pattern_builds;              /* how often the pattern was (re)built */
 
   /* A region (FNEnergySetRegion()): per node whether it is in it, and per
      term the elements that touch it. */
@@ -40,6 +40,11 @@ PetscErrorCode FNEnergySetPrescribed(FNEnergy energy, const PetscBool *prescribe
 /* term_energy[] (may be NULL) gets each term's energy, *total their sum;
    gradient (3 per node, may be NULL) is overwritten. */
 PetscErrorCode FNEnergyEvaluate(FNEnergy energy, const PetscReal *x, PetscReal term_energy[], PetscReal *total, PetscReal *gradient);
+/* The fraction of the elastic energy carried by fibrils, from each term's
+   energy (term_energy[] as FNEnergyEvaluate gives it): the fibril terms'
+   over the fibril and link terms' (contacts left out); 0 when there is no
+   elastic energy. */
+PetscReal FNEnergyFibrilFraction(FNEnergy energy, const PetscReal term_energy[]);
 /* The Hessian over free nodes at x. The Mat belongs to energy and keeps its
    identity until the prescribed nodes change; when the elements change (the
    repulsion's pair list), its nonzero pattern, and so its nonzero state, does. */

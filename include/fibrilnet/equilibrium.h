@@ -72,8 +72,8 @@ PetscErrorCode FNLineSearchGetStats(SNESLineSearch ls, PetscInt *tried, PetscInt
    over free nodes, by LOBPCG preconditioned with a CHOLMOD factor (may be
    NULL), each call starting from the previous call's eigenvector. */
 typedef struct _p_FNStability *FNStability;
-PetscErrorCode FNStabilityCreate(FNCholmod chol, FNStability *stability);
-PetscErrorCode FNStabilityDestroy(FNStability *stability);
+PetscErrorCode                 FNStabilityCreate(FNCholmod chol, FNStability *stability);
+PetscErrorCode                 FNStabilityDestroy(FNStability *stability);
 /* *lambda (N/m, per unit displacement) and its eigenvector v (may be NULL). */
 PetscErrorCode FNStabilityLowest(FNStability stability, Mat H, PetscReal *lambda, Vec v, PetscInt *its);
 

@@ -1,5 +1,5 @@
 /* The network: nodes, fibrils (chains of segments), cross-links, grips.
-   Units: µm for lengths everywhere (model.md). */
+   Units: µm for lengths everywhere (doc/model.md). */
 #pragma once
 #include <petsc.h>
 
@@ -7,7 +7,7 @@
 typedef enum { FN_GRIP_FREE = 0, FN_GRIP_FIXED = 1, FN_GRIP_MOVING = 2 } FNGrip;
 
 /* A cross-link: four springs between the neighbours of two centre nodes
-   (model.md, energy term 4). */
+   (doc/model.md, energy term 4). */
 #define FN_LINK_SPRINGS 4
 
 typedef struct {

@@ -48,14 +48,19 @@ typedef struct {
   PetscErrorCode (*limit_step)(FNTerm term, const PetscReal *x, const PetscReal *step, PetscReal *scale);
 } FNTermOps;
 
+/* What a term's energy belongs to: the fibrils (stretching, bending), the
+   cross-links, or the contacts between fibrils (repulsion). */
+typedef enum { FN_TERM_FIBRIL, FN_TERM_LINK, FN_TERM_CONTACT } FNTermRole;
+
 struct _p_FNTerm {
-  char      name[32];
-  FNTermOps ops;
-  FNNetwork net;
-  PetscInt  npe; /* nodes per element */
-  PetscInt  n_elements;
-  PetscInt *element; /* npe node indices per element */
-  PetscBool owns_elements;
+  char       name[32];
+  FNTermRole role;
+  FNTermOps  ops;
+  FNNetwork  net;
+  PetscInt   npe; /* nodes per element */
+  PetscInt   n_elements;
+  PetscInt  *element; /* npe node indices per element */
+  PetscBool  owns_elements;
   /* Elements e with broken[e / broken_group] set (fracture) are left out:
      no energy, no force, zero Hessian blocks (the pattern stays). NULL for
      terms that cannot break. */

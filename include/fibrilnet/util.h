@@ -15,3 +15,8 @@ PetscErrorCode FNFileWrite(const char path[], FNFileWriter writer, const void *c
 PetscErrorCode FNFileWriteTemporary(const char path[], FNFileWriter writer, const void *ctx);
 /* mkdir -p: creates dir (an -out option's value) and any missing parents. */
 PetscErrorCode FNMakeDirectory(const char dir[]);
+/* The number of comma-separated values option name holds (0 when it is not
+   given): the size of the array to read it into whole. */
+PetscErrorCode FNOptionsListLength(const char name[], PetscInt *n);
+/* An error naming the option and the limit when it holds more than max values. */
+PetscErrorCode FNOptionsCheckListLength(const char name[], PetscInt max, const char what[]);

@@ -4,8 +4,6 @@
    CSV files, the gnuplot script and the PNG figures into -out DIR. */
 #include "fibrilnet.h"
 
-#define MAX_FILES 4096
-
 /* Labels must tell samples apart in the table and the plots: where two
    coincide, each becomes "source:label" (or the source alone for
    one-sample files). */
@@ -33,9 +31,9 @@ static PetscErrorCode UniqueLabels(PetscInt n, FNCurve curves[])
 
 PetscErrorCode FNCommandAnalyze(void)
 {
-  char          *files[MAX_FILES];
+  char         **files;
   char           dir[PETSC_MAX_PATH_LEN] = "analysis";
-  PetscInt       n_files = MAX_FILES, n_curves = 0;
+  PetscInt       n_files, n_curves = 0;
   PetscBool      given, help;
   FNCurveFormat  format;
   FNStatsOptions options;
@@ -44,6 +42,9 @@ PetscErrorCode FNCommandAnalyze(void)
   PetscReal      strain_max = 0, stress_max = 0;
 
   PetscFunctionBeginUser;
+  PetscCall(FNOptionsListLength("-curves", &n_files));
+  n_files = PetscMax(n_files, 1);
+  PetscCall(PetscCalloc1(n_files, &files));
   PetscOptionsBegin(PETSC_COMM_WORLD, NULL, "fibrilnet analyze: statistics of stress-strain curves (strain as a fraction, stress and moduli in MPa)", NULL);
   PetscCall(PetscOptionsStringArray("-curves", "Curve files (CSV; or directories holding fibrilnet's curve.csv), comma-separated", NULL, files, &n_files, &given));
   PetscCall(PetscOptionsString("-out", "Directory for the tables, the gnuplot script and the figures", NULL, dir, dir, sizeof(dir), NULL));
@@ -54,6 +55,7 @@ PetscErrorCode FNCommandAnalyze(void)
   PetscCall(PetscOptionsHasHelp(NULL, &help));
   if (help) {
     for (PetscInt i = 0; i < n_files; i++) PetscCall(PetscFree(files[i]));
+    PetscCall(PetscFree(files));
     PetscFunctionReturn(0);
   }
   PetscCheck(n_files > 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_WRONG, "-curves FILE[,FILE...]: no curve files given");
@@ -61,6 +63,7 @@ PetscErrorCode FNCommandAnalyze(void)
     PetscCall(FNCurvesRead(files[i], &format, &n_curves, &curves));
     PetscCall(PetscFree(files[i]));
   }
+  PetscCall(PetscFree(files));
   PetscCall(UniqueLabels(n_curves, curves));
   for (PetscInt i = 0; i < n_curves; i++)
     for (PetscInt p = 0; p < curves[i].n; p++) {

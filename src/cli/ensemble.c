@@ -129,35 +129,68 @@ static PetscErrorCode PrepareSample(const Variation *v, PetscInt seed0, PetscInt
   PetscFunctionReturn(0);
 }
 
-/* One sample: generate (or read -net), ramp to failure, write its files. */
-static PetscErrorCode RunSample(const Variation *v, PetscInt seed0, PetscInt i, const char sample_dir[])
+/* One sample: generate (or read -net) and ramp to failure; r and curve are
+   the caller's, so what was reached survives an error. */
+static PetscErrorCode RunSample(SampleResult *r, SampleCurve *curve)
 {
-  SampleResult r;
-  SampleCurve  curve = {0};
-  FNNetwork    net;
-  FNEnergy     energy;
-  FNRamp       ramp;
-  const char  *message;
-  char         path[PETSC_MAX_PATH_LEN];
+  FNNetwork   net;
+  FNEnergy    energy;
+  FNRamp      ramp;
+  const char *message;
 
   PetscFunctionBeginUser;
-  PetscCall(PrepareSample(v, seed0, i, &r));
   PetscCall(FNNetworkFromOptions(PETSC_COMM_SELF, &net));
   PetscCall(FNEnergyCreate(net, &energy));
   PetscCall(FNRampCreate(energy, &ramp));
-  PetscCall(FNRampRun(ramp, KeepRow, &curve, &r.completed, &message));
-  PetscCall(FNRampGetSummary(ramp, &r.summary));
-  PetscCall(PetscStrncpy(r.status, message, sizeof(r.status)));
+  PetscCall(FNRampRun(ramp, KeepRow, curve, &r->completed, &message));
+  PetscCall(FNRampGetSummary(ramp, &r->summary));
+  PetscCall(PetscStrncpy(r->status, message, sizeof(r->status)));
+  PetscCall(FNRampDestroy(&ramp));
+  PetscCall(FNEnergyDestroy(&energy));
+  PetscCall(FNNetworkDestroy(&net));
+  PetscFunctionReturn(0);
+}
+
+/* PETSc's error handler while a sample runs: keeps the first message and
+   returns the error, so a failing sample ends alone and the ensemble goes
+   on (on every rank: none leaves the collective calls behind). */
+static PetscErrorCode RecordError(MPI_Comm comm, int line, const char *function, const char *file, PetscErrorCode n, PetscErrorType p, const char *message, void *ctx)
+{
+  char *first = (char *)ctx;
+
+  if (p == PETSC_ERROR_INITIAL && !first[0]) {
+    PetscSNPrintf(first, 256, "error: %s (%s)", message && message[0] ? message : "PETSc error", function ? function : "?");
+    for (char *c = first; *c; c++)
+      if (*c == '"' || *c == '\n') *c = '\'';
+  }
+  return n;
+}
+
+/* Sample i: run, then its files, also when it failed (completed 0 and the
+   error as its status; the curve so far). */
+static PetscErrorCode Sample(const Variation *v, PetscInt seed0, PetscInt i, const char sample_dir[])
+{
+  SampleResult   r;
+  SampleCurve    curve = {0};
+  char           path[PETSC_MAX_PATH_LEN], error[256] = "";
+  PetscErrorCode ierr;
+
+  PetscFunctionBeginUser;
+  PetscCall(PrepareSample(v, seed0, i, &r));
+  PetscCall(PetscPushErrorHandler(RecordError, error));
+  ierr = RunSample(&r, &curve);
+  PetscCall(PetscPopErrorHandler());
+  if (ierr) {
+    r.completed = PETSC_FALSE;
+    PetscCall(PetscStrncpy(r.status, error[0] ? error : "error", sizeof(r.status)));
+  }
   PetscCall(FNMakeDirectory(sample_dir));
   PetscCall(PetscSNPrintf(path, sizeof(path), "%s/curve.csv", sample_dir));
   PetscCall(FNFileWrite(path, WriteSampleCurve, &curve));
   PetscCall(PetscSNPrintf(path, sizeof(path), "%s/result.csv", sample_dir));
   PetscCall(FNFileWrite(path, WriteResult, &r));
   PetscCall(PetscPrintf(PETSC_COMM_SELF, "sample %4" PetscInt_FMT "  seed %6" PetscInt_FMT "  sigma_c %9.4g MPa at strain %.4f  %s  (%s)\n", i, r.seed, (double)r.summary.peak_stress, (double)r.summary.peak_strain,
-                        r.completed ? (r.summary.failed ? "failed" : "not failed") : "STOPPED", message));
-  PetscCall(FNRampDestroy(&ramp));
-  PetscCall(FNEnergyDestroy(&energy));
-  PetscCall(FNNetworkDestroy(&net));
+                        r.completed ? (r.summary.failed ? "failed" : "not failed") : "STOPPED", r.status));
   PetscCall(PetscFree(curve.strain));
   PetscCall(PetscFree(curve.stress));
   PetscCall(PetscFree(curve.broken));
@@ -234,6 +267,23 @@ static PetscErrorCode SampleCounterDestroy(SampleCounter *c)
   PetscFunctionReturn(0);
 }
 
+/* A sample that ended in an error, as an empty curve (it may not have a
+   single row), so the statistics list it with its reason. */
+static PetscErrorCode AppendFailedSample(PetscInt i, const char sample_dir[], PetscInt *n_curves, FNCurve **curves)
+{
+  FNCurve *grown;
+  char     label[32];
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMalloc1(*n_curves + 1, &grown));
+  if (*n_curves) PetscCall(PetscArraycpy(grown, *curves, *n_curves));
+  PetscCall(PetscFree(*curves));
+  *curves = grown;
+  PetscCall(PetscSNPrintf(label, sizeof(label), "sample_%04" PetscInt_FMT, i));
+  PetscCall(FNCurveCreate(label, sample_dir, 0, NULL, NULL, &(*curves)[(*n_curves)++]));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode FNCommandEnsemble(void)
 {
   char             dir[PETSC_MAX_PATH_LEN] = "ensemble", sample_dir[PETSC_MAX_PATH_LEN + 16];
@@ -289,7 +339,7 @@ PetscErrorCode FNCommandEnsemble(void)
       PetscCall(PetscPrintf(PETSC_COMM_SELF, "sample %4" PetscInt_FMT "  seed %6" PetscInt_FMT "  done before: skipped\n", i, seed0 + i));
       continue;
     }
-    PetscCall(RunSample(&v, seed0, i, sample_dir));
+    PetscCall(Sample(&v, seed0, i, sample_dir));
     done_here++;
   }
   PetscCall(SampleCounterDestroy(&counter));
@@ -308,7 +358,10 @@ PetscErrorCode FNCommandEnsemble(void)
       PetscCall(PetscSNPrintf(sample_dir, sizeof(sample_dir), "%s/sample_%04" PetscInt_FMT, dir, i));
       PetscCall(ReadResult(sample_dir, seed0 + i, &done, &completed, status, sizeof(status)));
       PetscCheck(done, PETSC_COMM_SELF, PETSC_ERR_PLIB, "Sample %" PetscInt_FMT " has no result in %s", i, sample_dir);
-      PetscCall(FNCurvesRead(sample_dir, &format, &n_curves, &curves));
+      if (!strncmp(status, "error:", 6))
+        PetscCall(AppendFailedSample(i, sample_dir, &n_curves, &curves));
+      else
+        PetscCall(FNCurvesRead(sample_dir, &format, &n_curves, &curves));
       if (!completed) PetscCall(FNCurveExclude(&curves[n_curves - 1], status));
     }
     PetscCall(FNStatsCompute(n_curves, curves, &stats_options, &stats));

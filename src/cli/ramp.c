@@ -8,7 +8,7 @@ typedef struct {
   FNEnergy   energy;
   PetscInt   n_rows, capacity;
   FNRampRow *rows;
-  PetscReal  observe[64], snapshot[64];
+  PetscReal *observe, *snapshot;
   PetscInt   n_observe, n_snapshot;
   FNFracture fracture;  /* NULL when breaking is off */
   PetscInt   n_written; /* breaks already in DIR/breaks.csv */
@@ -128,14 +128,15 @@ PetscErrorCode FNCommandRamp(void)
   FNRamp      ramp;
   PetscBool   completed, help;
   const char *message;
-  PetscReal   stops[128];
+  PetscReal  *stops;
   char        net_out[PETSC_MAX_PATH_LEN];
 
   PetscFunctionBeginUser;
   PetscCall(PetscMemzero(&out, sizeof(out)));
   PetscCall(PetscStrncpy(out.dir, "out", sizeof(out.dir)));
-  out.n_observe  = PETSC_STATIC_ARRAY_LENGTH(out.observe);
-  out.n_snapshot = PETSC_STATIC_ARRAY_LENGTH(out.snapshot);
+  PetscCall(FNOptionsListLength("-observe_strains", &out.n_observe));
+  PetscCall(FNOptionsListLength("-snapshot_strains", &out.n_snapshot));
+  PetscCall(PetscMalloc2(PetscMax(out.n_observe, 1), &out.observe, PetscMax(out.n_snapshot, 1), &out.snapshot));
   PetscOptionsBegin(PETSC_COMM_WORLD, NULL, "fibrilnet ramp", NULL);
   PetscCall(PetscOptionsString("-out", "Directory for curve.csv, observables and snapshots", NULL, out.dir, out.dir, sizeof(out.dir), NULL));
   PetscCall(PetscOptionsRealArray("-observe_strains", "Strains at which to write the paper's observables (angles, energy per fibril and link)", NULL, out.observe, &out.n_observe, NULL));
@@ -147,9 +148,11 @@ PetscErrorCode FNCommandRamp(void)
   PetscCall(FNNetworkFromOptions(PETSC_COMM_WORLD, &net));
   PetscCall(FNEnergyCreate(net, &out.energy));
   PetscCall(FNRampCreate(out.energy, &ramp));
+  PetscCall(PetscMalloc1(out.n_observe + out.n_snapshot + 1, &stops));
   PetscCall(PetscArraycpy(stops, out.observe, out.n_observe));
   PetscCall(PetscArraycpy(stops + out.n_observe, out.snapshot, out.n_snapshot));
   PetscCall(FNRampSetStops(ramp, out.n_observe + out.n_snapshot, stops));
+  PetscCall(PetscFree(stops));
   PetscCall(FNRampGetFracture(ramp, &out.fracture));
   PetscCall(PetscOptionsHasHelp(NULL, &help));
   if (help) {
@@ -163,7 +166,8 @@ PetscErrorCode FNCommandRamp(void)
     FNRampSummary s;
     PetscCall(FNRampGetSummary(ramp, &s));
     if (s.saddles_left || s.saddles_kept)
-      PetscCall(PetscPrintf(PETSC_COMM_WORLD, "note: %" PetscInt_FMT " saddle points were left along their negative curvature; %" PetscInt_FMT " equilibria kept a negative lowest curvature (column lowest_curvature of curve.csv)\n", s.saddles_left, s.saddles_kept));
+      PetscCall(PetscPrintf(PETSC_COMM_WORLD, "note: %" PetscInt_FMT " saddle points were left along their negative curvature; %" PetscInt_FMT " equilibria kept a negative lowest curvature (column lowest_curvature of curve.csv)\n", s.saddles_left,
+                            s.saddles_kept));
     if (s.stalls_accepted)
       PetscCall(PetscPrintf(PETSC_COMM_WORLD, "note: %" PetscInt_FMT " equilibria were accepted where Newton stalled short of -ramp_rtol, with |g|/g0 up to %.3g (within -ramp_stall_rtol; column relative_gradient of curve.csv)\n", s.stalls_accepted,
                             (double)s.worst_stall));
@@ -177,6 +181,7 @@ PetscErrorCode FNCommandRamp(void)
   }
   if (completed) PetscCall(PetscPrintf(PETSC_COMM_WORLD, "ramp completed: %s; %" PetscInt_FMT " equilibria in %s/curve.csv\n", message, out.n_rows, out.dir));
   PetscCall(PetscFree(out.rows));
+  PetscCall(PetscFree2(out.observe, out.snapshot));
   PetscCall(FNRampDestroy(&ramp));
   PetscCall(FNEnergyDestroy(&out.energy));
   PetscCall(FNNetworkDestroy(&net));

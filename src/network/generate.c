@@ -1,4 +1,4 @@
-/* Network generation (model.md): straight fibrils of L nodes placed one after
+/* Network generation (doc/model.md): straight fibrils of L nodes placed one after
    another at random; a placement is accepted when the fibril lies wholly in
    the box and none of its nodes comes closer than the minimum node distance
    (the repulsion's range) to a node of an earlier fibril, so the network
@@ -35,6 +35,7 @@ static PetscErrorCode GenerateOptionsRead(MPI_Comm comm, GenerateOptions *o)
   o->box[0] = 7.5;
   o->box[1] = 30;
   o->box[2] = 3.75;
+  PetscCall(FNOptionsCheckListLength("-box", 3, "Lx,Ly,Lz"));
   PetscCall(PetscOptionsRealArray("-box", "Box Lx,Ly,Lz; loading along y (um)", NULL, o->box, &n_box, &box_given));
   PetscCheck(!box_given || n_box == 3, comm, PETSC_ERR_ARG_WRONG, "-box takes three lengths Lx,Ly,Lz, got %" PetscInt_FMT, n_box);
   o->link_distance = 0.3;

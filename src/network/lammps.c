@@ -25,13 +25,13 @@
 #include <unistd.h>
 #include "fibrilnet.h"
 
-/* The paper's dynamic protocol (model.md). */
+/* The paper's dynamic protocol (doc/model.md). */
 #define PAPER_MASS        1.0e-18 /* kg */
 #define PAPER_TIME_STEP   6.0e-8  /* s */
 #define PAPER_GAMMA       2.0e-14 /* kg/s */
 #define PAPER_STRAIN_RATE 10.0    /* 1/s */
 /* Neighbour skin (µm): LAMMPS's lj default (0.3) is far too large for a
-   0.084 µm cutoff; 0.1 µm is what solver-facts.md found to work. */
+   0.084 µm cutoff (measured here: about 0.1 µm works). */
 #define NEIGHBOUR_SKIN 0.1
 /* ω_max Δt the node mass is chosen for: half of velocity Verlet's stability
    limit of 2. */

@@ -18,14 +18,14 @@ extern void openblas_set_num_threads(int) __attribute__((weak));
 static PetscLogEvent event_analyse = -1, event_factor, event_solve;
 
 struct _p_FNCholmod {
-  cholmod_common   common;
-  cholmod_factor  *factor;
+  cholmod_common  common;
+  cholmod_factor *factor;
   /* The factor in single precision, for solves that read half the memory
      (-cholmod_single_solve): NULL when off or the factor is not supernodal. */
-  float     *single;
-  size_t     single_size, work_size;
-  float     *work_y, *work_t; /* single-precision solve workspace */
-  PetscBool  single_solve, single_valid;
+  float           *single;
+  size_t           single_size, work_size;
+  float           *work_y, *work_t; /* single-precision solve workspace */
+  PetscBool        single_solve, single_valid;
   cholmod_dense   *x, *y, *e; /* solve workspace */
   Mat              analysed;  /* the matrix whose pattern was analysed */
   PetscObjectState nonzero_state;
@@ -43,33 +43,48 @@ struct _p_FNCholmod {
 };
 
 /* The symmetric SeqAIJ matrix as CHOLMOD's CSC (the same arrays: CSR of a
-   symmetric matrix is its CSC), using the upper triangle. */
-static PetscErrorCode Wrap(Mat A, cholmod_sparse *S)
-{
+   symmetric matrix is its CSC), using the upper triangle. The arrays are
+   PETSc's, borrowed from Wrap to Unwrap. */
+typedef struct {
+  Mat                A;
+  cholmod_sparse     S;
   const PetscInt    *ia, *ja;
   const PetscScalar *values;
   PetscInt           n;
-  PetscBool          done;
+} Wrapped;
+
+static PetscErrorCode Wrap(Mat A, Wrapped *w)
+{
+  PetscBool done;
 
   PetscFunctionBeginUser;
-  PetscCall(MatGetRowIJ(A, 0, PETSC_FALSE, PETSC_FALSE, &n, &ia, &ja, &done));
+  PetscCall(PetscMemzero(w, sizeof(*w)));
+  w->A = A;
+  PetscCall(MatGetRowIJ(A, 0, PETSC_FALSE, PETSC_FALSE, &w->n, &w->ia, &w->ja, &done));
   PetscCheck(done, PETSC_COMM_SELF, PETSC_ERR_SUP, "Cannot get the matrix's CSR arrays");
-  PetscCall(MatSeqAIJGetArrayRead(A, &values));
-  PetscCall(PetscMemzero(S, sizeof(*S)));
-  S->nrow   = (size_t)n;
-  S->ncol   = (size_t)n;
-  S->nzmax  = (size_t)ia[n];
-  S->p      = (void *)ia;
-  S->i      = (void *)ja;
-  S->x      = (void *)values;
-  S->stype  = 1;
-  S->itype  = CHOLMOD_INT;
-  S->xtype  = CHOLMOD_REAL;
-  S->dtype  = CHOLMOD_DOUBLE;
-  S->sorted = 1;
-  S->packed = 1;
-  PetscCall(MatSeqAIJRestoreArrayRead(A, &values));
-  PetscCall(MatRestoreRowIJ(A, 0, PETSC_FALSE, PETSC_FALSE, &n, &ia, &ja, &done));
+  PetscCall(MatSeqAIJGetArrayRead(A, &w->values));
+  w->S.nrow   = (size_t)w->n;
+  w->S.ncol   = (size_t)w->n;
+  w->S.nzmax  = (size_t)w->ia[w->n];
+  w->S.p      = (void *)w->ia;
+  w->S.i      = (void *)w->ja;
+  w->S.x      = (void *)w->values;
+  w->S.stype  = 1;
+  w->S.itype  = CHOLMOD_INT;
+  w->S.xtype  = CHOLMOD_REAL;
+  w->S.dtype  = CHOLMOD_DOUBLE;
+  w->S.sorted = 1;
+  w->S.packed = 1;
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode Unwrap(Wrapped *w)
+{
+  PetscBool done;
+
+  PetscFunctionBeginUser;
+  PetscCall(MatSeqAIJRestoreArrayRead(w->A, &w->values));
+  PetscCall(MatRestoreRowIJ(w->A, 0, PETSC_FALSE, PETSC_FALSE, &w->n, &w->ia, &w->ja, &done));
   PetscFunctionReturn(0);
 }
 
@@ -104,16 +119,16 @@ static PetscErrorCode MakeSingle(FNCholmod chol)
    far below CG's tolerance. */
 static void SolveSingle(FNCholmod chol, const PetscScalar *b, PetscScalar *out)
 {
-  const cholmod_factor *L = chol->factor;
-  const int *perm = (const int *)L->Perm, *super = (const int *)L->super, *pi = (const int *)L->pi, *px = (const int *)L->px, *rows = (const int *)L->s;
-  const int  n = (int)L->n, one = 1;
-  const float minus = -1, plus = 1, zero = 0;
-  float     *y = chol->work_y, *t = chol->work_t;
+  const cholmod_factor *L    = chol->factor;
+  const int            *perm = (const int *)L->Perm, *super = (const int *)L->super, *pi = (const int *)L->pi, *px = (const int *)L->px, *rows = (const int *)L->s;
+  const int             n = (int)L->n, one = 1;
+  const float           minus = -1, plus = 1, zero = 0;
+  float                *y = chol->work_y, *t = chol->work_t;
 
   for (int i = 0; i < n; i++) y[i] = (float)b[perm[i]];
   for (size_t k = 0; k < L->nsuper; k++) {
     const int    k1 = super[k], nscol = super[k + 1] - k1, nsrow = pi[k + 1] - pi[k], m = nsrow - nscol;
-    const float *A  = chol->single + px[k];
+    const float *A = chol->single + px[k];
     strsv_("L", "N", "N", &nscol, A, &nsrow, y + k1, &one);
     if (m > 0) {
       sgemv_("N", &m, &nscol, &plus, A + nscol, &nsrow, y + k1, &one, &zero, t, &one);
@@ -122,7 +137,7 @@ static void SolveSingle(FNCholmod chol, const PetscScalar *b, PetscScalar *out)
   }
   for (size_t kk = L->nsuper; kk-- > 0;) {
     const int    k1 = super[kk], nscol = super[kk + 1] - k1, nsrow = pi[kk + 1] - pi[kk], m = nsrow - nscol;
-    const float *A  = chol->single + px[kk];
+    const float *A = chol->single + px[kk];
     if (m > 0) {
       for (int i = 0; i < m; i++) t[i] = y[rows[pi[kk] + nscol + i]];
       sgemv_("T", &m, &nscol, &minus, A + nscol, &nsrow, t, &one, &plus, y + k1, &one);
@@ -136,7 +151,7 @@ static PetscErrorCode SetUp(PC pc)
 {
   FNCholmod        chol;
   Mat              A;
-  cholmod_sparse   S;
+  Wrapped          csc;
   PetscObjectState state;
   PetscReal        mean_diagonal, t0;
   Vec              diagonal;
@@ -153,10 +168,11 @@ static PetscErrorCode SetUp(PC pc)
   if (!chol->factor || A != chol->analysed || (state != chol->nonzero_state && chol->refactor)) {
     if (chol->factor) cholmod_free_factor(&chol->factor, &chol->common);
     chol->single_valid = PETSC_FALSE;
-    PetscCall(Wrap(A, &S));
+    PetscCall(Wrap(A, &csc));
     PetscCall(PetscLogEventBegin(event_analyse, pc, 0, 0, 0));
-    chol->factor = cholmod_analyze(&S, &chol->common);
+    chol->factor = cholmod_analyze(&csc.S, &chol->common);
     PetscCall(PetscLogEventEnd(event_analyse, pc, 0, 0, 0));
+    PetscCall(Unwrap(&csc));
     PetscCheck(chol->factor, PETSC_COMM_SELF, PETSC_ERR_LIB, "CHOLMOD analysis failed (status %d)", chol->common.status);
     /* A factorisation runs BLAS-3 kernels; a CG iteration (two triangular
        solves, 4 flops per factor entry, plus a product with A) is
@@ -192,7 +208,7 @@ static PetscErrorCode SetUp(PC pc)
     PetscCall(MatNorm(A, NORM_FROBENIUS, &norm));
     PetscCheck(!PetscIsInfOrNanReal(norm), PETSC_COMM_SELF, PETSC_ERR_FP, "The Hessian to factor has non-finite entries");
   }
-  PetscCall(Wrap(A, &S));
+  PetscCall(Wrap(A, &csc));
   /* Try the previous shift reduced, so a shift is dropped once no longer needed. */
   chol->shift = chol->shift > 1e-10 ? chol->shift / 10 : 0;
   chol->shift = PetscMax(chol->shift, chol->shift_min);
@@ -202,7 +218,7 @@ static PetscErrorCode SetUp(PC pc)
   if (openblas_set_num_threads && chol->factor_threads > 1) openblas_set_num_threads((int)chol->factor_threads);
   for (;;) {
     double beta[2] = {chol->shift * mean_diagonal, 0};
-    int    ok      = cholmod_factorize_p(&S, beta, NULL, 0, chol->factor, &chol->common);
+    int    ok      = cholmod_factorize_p(&csc.S, beta, NULL, 0, chol->factor, &chol->common);
     if (ok && chol->common.status == CHOLMOD_OK && chol->factor->minor == chol->factor->n) break;
     PetscCheck(chol->common.status == CHOLMOD_NOT_POSDEF || chol->common.status == CHOLMOD_OK, PETSC_COMM_SELF, PETSC_ERR_LIB, "CHOLMOD factorisation failed (status %d)", chol->common.status);
     PetscCheck(chol->shift < 1e4, PETSC_COMM_SELF, PETSC_ERR_MAT_CH_ZRPVT, "The Hessian stays indefinite even with a diagonal shift of %g times its mean diagonal", (double)chol->shift);
@@ -210,6 +226,7 @@ static PetscErrorCode SetUp(PC pc)
     PetscCall(PetscInfo(pc, "Hessian not positive definite: refactoring with a shift of %g of the mean diagonal\n", (double)chol->shift));
   }
   if (openblas_set_num_threads && chol->factor_threads > 1) openblas_set_num_threads(1);
+  PetscCall(Unwrap(&csc));
   PetscCall(PetscLogEventEnd(event_factor, pc, 0, 0, 0));
   PetscCall(MakeSingle(chol));
   chol->refactor     = PETSC_FALSE;

@@ -36,6 +36,7 @@ PetscErrorCode FNEnergyCreate(FNNetwork net, FNEnergy *energy)
   PetscCall(PetscNew(&e));
   e->net = net;
   PetscCall(FNTermNames(&n_names, &names));
+  PetscCall(FNOptionsCheckListLength("-terms", n_names, "one of each term"));
   PetscOptionsBegin(PETSC_COMM_WORLD, NULL, "Energy", NULL);
   PetscCall(PetscOptionsStringArray("-terms", "Energy terms to include, comma-separated: stretch,bend,repulsion,link (default all)", NULL, chosen, &n_chosen, &given));
   PetscOptionsEnd();
@@ -52,7 +53,7 @@ PetscErrorCode FNEnergyCreate(FNNetwork net, FNEnergy *energy)
   for (PetscInt n = 0; n < net->n_nodes; n++) e->dof[n] = n;
   e->n_free = net->n_nodes;
   for (PetscInt t = 0; t < e->n_terms; t++) e->offsets_stale[t] = PETSC_TRUE;
-  *energy   = e;
+  *energy = e;
   PetscFunctionReturn(0);
 }
 
@@ -186,6 +187,18 @@ PetscErrorCode FNEnergyEvaluate(FNEnergy e, const PetscReal *x, PetscReal term_e
   PetscFunctionReturn(0);
 }
 
+PetscReal FNEnergyFibrilFraction(FNEnergy e, const PetscReal term_energy[])
+{
+  PetscReal fibril = 0, elastic = 0;
+
+  for (PetscInt t = 0; t < e->n_terms; t++) {
+    if (e->term[t]->role == FN_TERM_CONTACT) continue;
+    elastic += term_energy[t];
+    if (e->term[t]->role == FN_TERM_FIBRIL) fibril += term_energy[t];
+  }
+  return elastic > 0 ? fibril / elastic : 0;
+}
+
 /* Node rows: every free node with itself, with each free node it shares an
    element with, and with the nodes of its previous row (old_start, old_column;
    NULL at the first build). */
@@ -310,7 +323,7 @@ static PetscErrorCode BuildPattern(FNEnergy e)
   PetscCall(BuildNodeRows(e, old_start, old_column));
   PetscCall(PetscFree2(old_start, old_column));
   PetscCall(ComputeOffsets(e, &complete));
-  PetscAssert(complete, PETSC_COMM_SELF, PETSC_ERR_PLIB, "The Hessian pattern misses an element's block");
+  PetscCheck(complete, PETSC_COMM_SELF, PETSC_ERR_PLIB, "The Hessian pattern misses an element's block");
   /* Scalar CSR of the same pattern, handed to PETSc for preallocation. */
   PetscCall(PetscMalloc2(3 * n + 1, &ia, 9 * e->row_start[n], &ja));
   ia[0] = 0;

@@ -124,16 +124,20 @@ static PetscErrorCode Converged(SNES snes, PetscInt it, PetscReal xnorm, PetscRe
   PetscFunctionBeginUser;
   PetscCall(SNESGetTolerances(snes, NULL, NULL, NULL, &max_it, NULL));
   *reason = SNES_CONVERGED_ITERATING;
-  if (PetscIsInfOrNanReal(fnorm)) *reason = SNES_DIVERGED_FNORM_NAN;
-  else if (fnorm <= eq->rtol * eq->g0 || fnorm <= eq->atol) *reason = SNES_CONVERGED_FNORM_ABS;
-  else if (it >= max_it) *reason = SNES_DIVERGED_MAX_IT;
+  if (PetscIsInfOrNanReal(fnorm))
+    *reason = SNES_DIVERGED_FNORM_NAN;
+  else if (fnorm <= eq->rtol * eq->g0 || fnorm <= eq->atol)
+    *reason = SNES_CONVERGED_FNORM_ABS;
+  else if (it >= max_it)
+    *reason = SNES_DIVERGED_MAX_IT;
   else if (it > 0 && it % 10 == 0) {
     if (fnorm > 0.5 * eq->checkpoint_gnorm && fnorm <= eq->stall_rtol * eq->g0) {
       PetscCall(PetscInfo(snes, "Newton creeps (|g| %g, %g ten iterations ago): stopped as a stall\n", (double)fnorm, (double)eq->checkpoint_gnorm));
       *reason = SNES_DIVERGED_MAX_IT;
     }
     eq->checkpoint_gnorm = fnorm;
-  } else if (it == 0) eq->checkpoint_gnorm = fnorm;
+  } else if (it == 0)
+    eq->checkpoint_gnorm = fnorm;
   PetscFunctionReturn(0);
 }
 
@@ -146,11 +150,13 @@ static PetscErrorCode ReadOptions(FNEquilibrium eq)
   eq->rtol = 1e-8;
   PetscCall(PetscOptionsReal("-ramp_rtol", "Converged when |g| <= ramp_rtol * |g0|, g0 the gradient an increment starts from (at least that of a nominal increment)", NULL, eq->rtol, &eq->rtol, NULL));
   eq->stall_rtol = 1e-5;
-  PetscCall(PetscOptionsReal("-ramp_stall_rtol", "A solve whose line search stalls, that runs out of iterations or creeps (|g| not halved in ten), with |g| <= ramp_stall_rtol * |g0| is accepted as an equilibrium (counted and reported; 0: never)", NULL, eq->stall_rtol, &eq->stall_rtol, NULL));
+  PetscCall(PetscOptionsReal("-ramp_stall_rtol", "A solve whose line search stalls, that runs out of iterations or creeps (|g| not halved in ten), with |g| <= ramp_stall_rtol * |g0| is accepted as an equilibrium (counted and reported; 0: never)",
+                             NULL, eq->stall_rtol, &eq->stall_rtol, NULL));
   eq->atol = 1e-11;
   PetscCall(PetscOptionsReal("-ramp_atol", "Converged when |g| <= ramp_atol (uN), whatever g0", NULL, eq->atol, &eq->atol, NULL));
   eq->refactor_its = 0;
-  PetscCall(PetscOptionsInt("-ramp_refactor_its", "Refactor the CHOLMOD preconditioner when CG needed more iterations than this (0: when a solve costs more than the average solve since the last factorisation, the factorisation included)", NULL, eq->refactor_its, &eq->refactor_its, NULL));
+  PetscCall(PetscOptionsInt("-ramp_refactor_its", "Refactor the CHOLMOD preconditioner when CG needed more iterations than this (0: when a solve costs more than the average solve since the last factorisation, the factorisation included)", NULL,
+                            eq->refactor_its, &eq->refactor_its, NULL));
   PetscCall(PetscOptionsBool("-ramp_stability", "Check that every equilibrium is a minimum (lowest curvature of the Hessian, LOBPCG) and leave saddles along their negative curvature", NULL, stability, &stability, NULL));
   eq->max_escapes = 5;
   PetscCall(PetscOptionsInt("-ramp_stability_escapes", "Saddles left per solve before the state is kept as it is (flagged)", NULL, eq->max_escapes, &eq->max_escapes, NULL));
@@ -210,8 +216,10 @@ PetscErrorCode FNEquilibriumCreate(FNEnergy energy, PetscReal *x, FNEquilibrium 
   PetscCall(SNESSetFromOptions(eq->snes));
   /* -pc_type replaced the CHOLMOD shell (and freed it). */
   PetscCall(PCGetType(pc, &type));
-  if (strcmp(type, PCSHELL)) eq->chol = NULL;
-  else PetscCall(FNCholmodSetRefactorIterations(eq->chol, eq->refactor_its));
+  if (strcmp(type, PCSHELL))
+    eq->chol = NULL;
+  else
+    PetscCall(FNCholmodSetRefactorIterations(eq->chol, eq->refactor_its));
   box_size = PetscMax(energy->net->box[0], PetscMax(energy->net->box[1], energy->net->box[2]));
   PetscCall(FNRelaxCreate(energy, x, &eq->relax));
   PetscCall(SNESGetLineSearch(eq->snes, &ls));

@@ -219,7 +219,7 @@ PetscErrorCode FNFractureCriticalRatio(FNFracture f, const PetscReal *x, PetscRe
 
 PetscErrorCode FNFractureLocateOnPath(FNFracture f, FNFracturePath state_at, void *ctx, PetscReal smallest, PetscReal *s, PetscBool *shortened)
 {
-  const PetscReal aim = 1 + 0.5 * f->locate_rtol;
+  const PetscReal  aim = 1 + 0.5 * f->locate_rtol;
   const PetscReal *x;
   PetscReal        r, low = 0, high = 1;
 
@@ -234,8 +234,10 @@ PetscErrorCode FNFractureLocateOnPath(FNFracture f, FNFracturePath state_at, voi
     const PetscReal mid = 0.5 * (low + high);
     PetscCall(state_at(ctx, mid, &x));
     PetscCall(FNFractureCriticalRatio(f, x, &r, NULL, NULL));
-    if (r > aim) high = mid;
-    else low = mid;
+    if (r > aim)
+      high = mid;
+    else
+      low = mid;
   }
   *s         = PetscMax(high, smallest);
   *shortened = PETSC_TRUE;

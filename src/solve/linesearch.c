@@ -22,15 +22,15 @@ typedef struct {
   PetscReal *x;      /* full positions the energy reads (shared) */
   PetscBool  limit_contacts;
   PetscInt   limited; /* nodes whose step a contact limited, since creation */
-  FNRelax   relax; /* NULL: no elimination */
-  FNCholmod chol;  /* the preconditioner's factor, applied without a set-up; NULL: PCApply */
-  PetscReal max_displacement, cap, largest_cap;
-  PetscBool eliminate;
-  PetscReal relax_fraction, relax_rtol, gradient_floor;
-  PetscInt  relax_layers, relax_max_nodes, relax_max_it;
-  PetscInt *region;
-  Vec       u_trial, g_trial;
-  PetscInt  tried, accepted, iterations;
+  FNRelax    relax;   /* NULL: no elimination */
+  FNCholmod  chol;    /* the preconditioner's factor, applied without a set-up; NULL: PCApply */
+  PetscReal  max_displacement, cap, largest_cap;
+  PetscBool  eliminate;
+  PetscReal  relax_fraction, relax_rtol, gradient_floor;
+  PetscInt   relax_layers, relax_max_nodes, relax_max_it;
+  PetscInt  *region;
+  Vec        u_trial, g_trial;
+  PetscInt   tried, accepted, iterations;
 } LineSearch_FN;
 
 /* No node moves more than ls->cap: the nodes over it are scaled back, or,
@@ -66,7 +66,8 @@ static PetscErrorCode CapStep(LineSearch_FN *fn, Vec F, Vec Y, Vec W, PetscReal 
   if (clipped_slope < 0) {
     PetscCall(VecCopy(W, Y));
     *slope = clipped_slope;
-  } else *lambda = fn->cap / largest;
+  } else
+    *lambda = fn->cap / largest;
   PetscFunctionReturn(0);
 }
 
@@ -113,8 +114,10 @@ static PetscErrorCode GradientDirection(LineSearch_FN *fn, SNES snes, Vec F, Pet
 
   PetscFunctionBeginUser;
   if (fn->chol) PetscCall(FNCholmodHasFactor(fn->chol, &factored));
-  if (factored) PetscCall(FNCholmodApply(fn->chol, F, Y));
-  else if (fn->chol) PetscCall(VecCopy(F, Y));
+  if (factored)
+    PetscCall(FNCholmodApply(fn->chol, F, Y));
+  else if (fn->chol)
+    PetscCall(VecCopy(F, Y));
   else {
     KSP ksp;
     PC  pc;
@@ -195,8 +198,8 @@ static PetscErrorCode Eliminate(SNESLineSearch ls, LineSearch_FN *fn, Vec X, Vec
   E_try = E_start + result.energy_change;
   PetscCall(SNESComputeFunction(snes, fn->u_trial, fn->g_trial));
   PetscCall(VecNorm(fn->g_trial, NORM_2, &gnorm_try));
-  PetscCall(PetscInfo(ls, "relaxed %" PetscInt_FMT " nodes (%" PetscInt_FMT " iterations, region |g| %g -> %g): |g| %g -> %g (the step alone %g), energy change %g (the step alone %g)\n", n, result.iterations, (double)result.initial_gradient_norm, (double)result.gradient_norm,
-                      (double)fnorm, (double)gnorm_try, (double)*gnorm, (double)(E_try - E0), (double)(*E1 - E0)));
+  PetscCall(PetscInfo(ls, "relaxed %" PetscInt_FMT " nodes (%" PetscInt_FMT " iterations, region |g| %g -> %g): |g| %g -> %g (the step alone %g), energy change %g (the step alone %g)\n", n, result.iterations, (double)result.initial_gradient_norm,
+                      (double)result.gradient_norm, (double)fnorm, (double)gnorm_try, (double)*gnorm, (double)(E_try - E0), (double)(*E1 - E0)));
   /* Taken when it passes the test, and beats the step alone if that passed too. */
   if (Acceptable(E0, E_try, 1, slope, noise, fnorm, gnorm_try) && (!*accepted || (-0.5 * slope > noise ? E_try < *E1 : gnorm_try < *gnorm))) {
     PetscCall(VecCopy(fn->u_trial, W));
@@ -258,8 +261,10 @@ static PetscErrorCode Apply(SNESLineSearch ls)
     if (accepted) break;
   }
   /* A capped Newton step taken whole says the model held that far. */
-  if (!accepted || gradient_tried || lambda < lambda_capped) fn->cap = fn->max_displacement;
-  else if (capped) fn->cap = PetscMin(2 * fn->cap, fn->largest_cap);
+  if (!accepted || gradient_tried || lambda < lambda_capped)
+    fn->cap = fn->max_displacement;
+  else if (capped)
+    fn->cap = PetscMin(2 * fn->cap, fn->largest_cap);
   if (!accepted) {
     PetscCall(SNESLineSearchSetReason(ls, SNES_LINESEARCH_FAILED_REDUCT));
     PetscFunctionReturn(0);
@@ -311,7 +316,8 @@ static PetscErrorCode View(SNESLineSearch ls, PetscViewer viewer)
   LineSearch_FN *fn = (LineSearch_FN *)ls->data;
 
   PetscFunctionBeginUser;
-  PetscCall(PetscViewerASCIIPrintf(viewer, "  step cap %g um; local relaxation %s: %" PetscInt_FMT " tried, %" PetscInt_FMT " accepted, %" PetscInt_FMT " iterations\n", (double)fn->max_displacement, fn->eliminate && fn->relax ? "on" : "off", fn->tried, fn->accepted, fn->iterations));
+  PetscCall(PetscViewerASCIIPrintf(viewer, "  step cap %g um; local relaxation %s: %" PetscInt_FMT " tried, %" PetscInt_FMT " accepted, %" PetscInt_FMT " iterations\n", (double)fn->max_displacement, fn->eliminate && fn->relax ? "on" : "off",
+                                   fn->tried, fn->accepted, fn->iterations));
   PetscFunctionReturn(0);
 }
 

@@ -31,17 +31,6 @@ static FNTerm FindTerm(FNEnergy energy, const char name[])
   return t >= 0 ? energy->term[t] : NULL;
 }
 
-/* The term's energy at x (0 when absent). */
-static PetscErrorCode TermEnergy(FNEnergy energy, const char name[], const PetscReal *x, PetscReal *value)
-{
-  const FNTerm term = FindTerm(energy, name);
-
-  PetscFunctionBeginUser;
-  *value = 0;
-  if (term) PetscCall(term->ops.energy(term, x, value, NULL));
-  PetscFunctionReturn(0);
-}
-
 /* Per-element energy and strain of the term called name, which must have
    n_expected elements; both arrays are NULL when the term is absent. */
 static PetscErrorCode TermElementState(FNEnergy energy, const char name[], PetscInt n_expected, const PetscReal *x, PetscReal **element_energy, PetscReal **element_strain)
@@ -64,7 +53,6 @@ static PetscErrorCode TermElementState(FNEnergy energy, const char name[], Petsc
 typedef struct {
   PetscInt   n_fibrils, n_links;
   PetscReal *fibril, *link; /* n_fibrils and n_links values */
-  PetscReal  stretch, bend, link_total;
 } EnergyPartition;
 
 static PetscErrorCode EnergyPartitionCompute(FNEnergy energy, const PetscReal *x, EnergyPartition *p)
@@ -75,7 +63,6 @@ static PetscErrorCode EnergyPartitionCompute(FNEnergy energy, const PetscReal *x
   PetscFunctionBeginUser;
   p->n_fibrils = net->n_fibrils;
   p->n_links   = net->n_links;
-  p->stretch = p->bend = p->link_total = 0;
   PetscCall(PetscCalloc2(PetscMax(p->n_fibrils, 1), &p->fibril, PetscMax(p->n_links, 1), &p->link));
   PetscCall(TermElementState(energy, "stretch", net->n_segments, x, &stretch, NULL));
   PetscCall(TermElementState(energy, "bend", net->n_bends, x, &bend, NULL));
@@ -83,17 +70,15 @@ static PetscErrorCode EnergyPartitionCompute(FNEnergy energy, const PetscReal *x
   if (stretch) {
     for (PetscInt s = 0; s < net->n_segments; s++) {
       const PetscInt f = net->fibril[net->segment[2 * s]];
-      PetscAssert(f >= 0 && f < p->n_fibrils, PETSC_COMM_SELF, PETSC_ERR_PLIB, "Segment %" PetscInt_FMT " belongs to fibril %" PetscInt_FMT " of %" PetscInt_FMT, s, f, p->n_fibrils);
+      PetscCheck(f >= 0 && f < p->n_fibrils, PETSC_COMM_SELF, PETSC_ERR_PLIB, "Segment %" PetscInt_FMT " belongs to fibril %" PetscInt_FMT " of %" PetscInt_FMT, s, f, p->n_fibrils);
       p->fibril[f] += stretch[s];
-      p->stretch += stretch[s];
     }
   }
   if (bend) {
     for (PetscInt b = 0; b < net->n_bends; b++) {
       const PetscInt f = net->fibril[net->bend[3 * b + 1]];
-      PetscAssert(f >= 0 && f < p->n_fibrils, PETSC_COMM_SELF, PETSC_ERR_PLIB, "Bend %" PetscInt_FMT " belongs to fibril %" PetscInt_FMT " of %" PetscInt_FMT, b, f, p->n_fibrils);
+      PetscCheck(f >= 0 && f < p->n_fibrils, PETSC_COMM_SELF, PETSC_ERR_PLIB, "Bend %" PetscInt_FMT " belongs to fibril %" PetscInt_FMT " of %" PetscInt_FMT, b, f, p->n_fibrils);
       p->fibril[f] += bend[b];
-      p->bend += bend[b];
     }
   }
   if (link) {
@@ -102,7 +87,7 @@ static PetscErrorCode EnergyPartitionCompute(FNEnergy energy, const PetscReal *x
     for (PetscInt l = 0; l < net->n_links; l++) {
       if (net->link_broken[l]) continue;
       for (PetscInt k = 0; k < FN_LINK_SPRINGS; k++) p->link[p->n_links] += link[FN_LINK_SPRINGS * l + k];
-      p->link_total += p->link[p->n_links++];
+      p->n_links++;
     }
   }
   PetscCall(PetscFree(stretch));
@@ -116,11 +101,6 @@ static PetscErrorCode EnergyPartitionDestroy(EnergyPartition *p)
   PetscFunctionBeginUser;
   PetscCall(PetscFree2(p->fibril, p->link));
   PetscFunctionReturn(0);
-}
-
-static PetscReal FibrilFraction(PetscReal fibril, PetscReal link)
-{
-  return fibril + link > 0 ? fibril / (fibril + link) : 0;
 }
 
 /* ---- angle histogram ---- */
@@ -231,12 +211,12 @@ PetscErrorCode FNObserve(FNEnergy energy, const PetscReal *x, PetscReal strain, 
   PetscCall(PetscFree(angles.count));
 
   PetscCall(EnergyPartitionCompute(energy, x, &partition));
-  histogram.strain          = strain;
-  histogram.n_bins          = options.energy_bins;
-  histogram.fibril_fraction = FibrilFraction(partition.stretch + partition.bend, partition.link_total);
-  histogram.what            = "fibrils";
-  histogram.n               = partition.n_fibrils;
-  histogram.value           = partition.fibril;
+  histogram.strain = strain;
+  histogram.n_bins = options.energy_bins;
+  PetscCall(FNFibrilEnergyFraction(energy, x, &histogram.fibril_fraction));
+  histogram.what  = "fibrils";
+  histogram.n     = partition.n_fibrils;
+  histogram.value = partition.fibril;
   PetscCall(PetscSNPrintf(path, sizeof(path), "%s/fibril_energy_%.4f.csv", dir, (double)strain));
   PetscCall(FNFileWrite(path, WriteEnergies, &histogram));
   histogram.what  = "links";
@@ -250,13 +230,11 @@ PetscErrorCode FNObserve(FNEnergy energy, const PetscReal *x, PetscReal strain, 
 
 PetscErrorCode FNFibrilEnergyFraction(FNEnergy energy, const PetscReal *x, PetscReal *fraction)
 {
-  PetscReal stretch, bend, link;
+  PetscReal term_energy[FN_MAX_TERMS], total;
 
   PetscFunctionBeginUser;
-  PetscCall(TermEnergy(energy, "stretch", x, &stretch));
-  PetscCall(TermEnergy(energy, "bend", x, &bend));
-  PetscCall(TermEnergy(energy, "link", x, &link));
-  *fraction = FibrilFraction(stretch + bend, link);
+  PetscCall(FNEnergyEvaluate(energy, x, term_energy, &total, NULL));
+  *fraction = FNEnergyFibrilFraction(energy, term_energy);
   PetscFunctionReturn(0);
 }
 

@@ -1,7 +1,8 @@
 /* The quasi-static strain ramp: the walk along the strain path. At each
    increment the moving grip is set to the new strain and the equilibrium
-   there is solved for (solve/equilibrium.c) from a secant predictor (an
-   affine one at the first); increments are cut when a solve fails and grown
+   there is solved for (solve/equilibrium.c) from a predictor (the tangent
+   du/deps at the last equilibrium, or the secant; an affine stretch at the
+   first); increments are cut when a solve fails and grown
    back when solves are easy. With breaking, the predictor also says where
    the next break is due and the increment is cut to land there (a located
    first break, checked after the solve), and what is over threshold breaks
@@ -19,10 +20,10 @@ struct _p_FNRamp {
   PetscReal  strain; /* prescribed at the grips now */
 
   /* options */
-  PetscReal strain_max, strain_step, strain_step_min, strain_step_max;
-  PetscReal path[32]; /* strains to ramp through in turn, from 0 */
-  PetscInt  n_path;
-  PetscInt  easy_its;
+  PetscReal       strain_max, strain_step, strain_step_min, strain_step_max;
+  PetscReal      *path; /* strains to ramp through in turn, from 0 */
+  PetscInt        n_path;
+  PetscInt        easy_its;
   FNRampPredictor predictor;
 
   FNEquilibrium eq;
@@ -33,7 +34,7 @@ struct _p_FNRamp {
   PetscReal     g0;         /* gradient norm the increment starts from, at least nominal_g0 */
   PetscReal     nominal_g0; /* g0 of the last increment scaled to a nominal one (-strain_step) */
   PetscInt      n_stops;
-  PetscReal    *stops; /* strains the ramp must land on, sorted */
+  PetscReal    *stops;                    /* strains the ramp must land on, sorted */
   PetscReal     path_strain, path_target; /* the increment the break-location path spans */
 
   FNFracture    fracture; /* NULL when breaking is off */
@@ -74,7 +75,9 @@ static PetscErrorCode ReadOptions(FNRamp ramp)
   PetscOptionsBegin(PETSC_COMM_WORLD, NULL, "Strain ramp (strains as fractions)", NULL);
   ramp->strain_max = 0.1;
   PetscCall(PetscOptionsReal("-strain_max", "End of the ramp (negative: compression)", NULL, ramp->strain_max, &ramp->strain_max, NULL));
-  ramp->n_path = PETSC_STATIC_ARRAY_LENGTH(ramp->path);
+  PetscCall(FNOptionsListLength("-strain_path", &ramp->n_path));
+  PetscCall(PetscFree(ramp->path));
+  PetscCall(PetscMalloc1(PetscMax(ramp->n_path, 1), &ramp->path));
   PetscCall(PetscOptionsRealArray("-strain_path", "Strains to ramp through in turn from 0, e.g. 0.05,0 to load and unload (default: -strain_max)", NULL, ramp->path, &ramp->n_path, &path_given));
   if (!path_given) {
     ramp->path[0] = ramp->strain_max;
@@ -87,7 +90,8 @@ static PetscErrorCode ReadOptions(FNRamp ramp)
   ramp->strain_step_min = 1e-4 * ramp->strain_step;
   PetscCall(PetscOptionsReal("-strain_step_min", "Smallest increment before the ramp gives up", NULL, ramp->strain_step_min, &ramp->strain_step_min, NULL));
   ramp->predictor = FN_PREDICTOR_TANGENT;
-  PetscCall(PetscOptionsEnum("-ramp_predictor", "First guess at each increment: tangent (du/deps at the last equilibrium, one linear solve) or secant (the last increment's displacement, scaled)", NULL, predictors, (PetscEnum)ramp->predictor, (PetscEnum *)&ramp->predictor, NULL));
+  PetscCall(PetscOptionsEnum("-ramp_predictor", "First guess at each increment: tangent (du/deps at the last equilibrium, one linear solve) or secant (the last increment's displacement, scaled)", NULL, predictors, (PetscEnum)ramp->predictor,
+                             (PetscEnum *)&ramp->predictor, NULL));
   ramp->easy_its = 4;
   PetscCall(PetscOptionsInt("-ramp_easy_its", "An increment solved in at most this many Newton iterations lets the next one grow (below -strain_step, after a cut, any converged one does)", NULL, ramp->easy_its, &ramp->easy_its, NULL));
   PetscOptionsEnd();
@@ -161,6 +165,7 @@ PetscErrorCode FNRampDestroy(FNRamp *ramp)
   PetscCall(VecDestroy(&(*ramp)->g_work));
   PetscCall(PetscFree3((*ramp)->x, (*ramp)->x_reference, (*ramp)->gradient));
   PetscCall(PetscFree((*ramp)->stops));
+  PetscCall(PetscFree((*ramp)->path));
   PetscCall(FNFractureDestroy(&(*ramp)->fracture));
   PetscCall(PetscFree(*ramp));
   PetscFunctionReturn(0);
@@ -170,7 +175,7 @@ PetscErrorCode FNRampDestroy(FNRamp *ramp)
 static PetscErrorCode MakeRow(FNRamp ramp, const FNEquilibriumOutcome *solve, PetscLogDouble t_start, FNRampRow *row)
 {
   FNEnergy  energy = ramp->energy;
-  PetscReal force = 0, fibril = 0, elastic = 0;
+  PetscReal force  = 0;
 
   PetscFunctionBeginUser;
   PetscCall(PetscMemzero(row, sizeof(*row)));
@@ -178,15 +183,9 @@ static PetscErrorCode MakeRow(FNRamp ramp, const FNEquilibriumOutcome *solve, Pe
   /* The force the moving grip exerts on the network along y. */
   for (PetscInt n = 0; n < ramp->net->n_nodes; n++)
     if (ramp->net->grip[n] == FN_GRIP_MOVING) force += ramp->gradient[3 * n + 1];
-  for (PetscInt t = 0; t < energy->n_terms; t++) {
-    const char *name = energy->term[t]->name;
-    if (!strcmp(name, "repulsion")) continue;
-    elastic += row->term_energy[t];
-    if (!strcmp(name, "stretch") || !strcmp(name, "bend")) fibril += row->term_energy[t];
-  }
   row->strain          = ramp->strain;
   row->stress          = force / ramp->section;
-  row->fibril_fraction = elastic > 0 ? fibril / elastic : 0;
+  row->fibril_fraction = FNEnergyFibrilFraction(energy, row->term_energy);
   if (solve) {
     row->newton_its        = solve->newton_its;
     row->linear_its        = solve->linear_its;
@@ -380,13 +379,17 @@ static PetscErrorCode Avalanche(FNRamp ramp, FNRampRow *row, FNRampMonitor monit
       PetscCall(PetscInfo(NULL, "No equilibrium after breaking %" PetscInt_FMT " elements at once: breaking at most %" PetscInt_FMT " at a time\n", n, batch));
       continue;
     }
-    total += n;
     if (!solve.converged) {
+      /* The batch is mended and the positions return to the equilibrium
+         before it, so every output file describes that one state. */
+      PetscCall(FNFractureUndo(ramp->fracture, n));
       PetscCall(ReturnToSaved(ramp, ramp->strain));
-      PetscCall(PetscSNPrintf(ramp->why, sizeof(ramp->why), "no equilibrium found at strain %g after breaking %" PetscInt_FMT " elements (%s, |g|/g0 = %.3g; %s)", (double)ramp->strain, total, SNESConvergedReasons[solve.reason], (double)(solve.gradient_norm / ramp->g0), solve.stuck));
+      PetscCall(PetscSNPrintf(ramp->why, sizeof(ramp->why), "no equilibrium found at strain %g after breaking %" PetscInt_FMT " more element(s) over threshold (%s, |g|/g0 = %.3g; %s); the output describes the equilibrium before them",
+                              (double)ramp->strain, n, SNESConvergedReasons[solve.reason], (double)(solve.gradient_norm / ramp->g0), solve.stuck));
       *stopped = PETSC_TRUE;
       break;
     }
+    total += n;
     PetscCall(Accept(ramp, &solve, t_start, 0, monitor, ctx, row, failure)); /* progress 0: a re-solve, not a step along the path */
     PetscCall(FNFractureCriticalRatio(ramp->fracture, ramp->x, ratio, NULL, NULL));
   }
@@ -466,8 +469,8 @@ static PetscErrorCode Increment(FNRamp ramp, Walk *w, PetscReal goal, PetscLogDo
     w->step = 0.5 * PetscAbsReal(target - w->strain);
     *result = INCREMENT_RETRY;
     if (w->step < ramp->strain_step_min) {
-      PetscCall(PetscSNPrintf(ramp->why, sizeof(ramp->why), "no equilibrium found beyond strain %g: the solver failed (%s, |g|/g0 = %.3g) with increments down to %g; %s", (double)w->strain, SNESConvergedReasons[solve.reason], (double)(solve.gradient_norm / ramp->g0),
-                              (double)(2 * w->step), solve.stuck));
+      PetscCall(PetscSNPrintf(ramp->why, sizeof(ramp->why), "no equilibrium found beyond strain %g: the solver failed (%s, |g|/g0 = %.3g) with increments down to %g; %s", (double)w->strain, SNESConvergedReasons[solve.reason],
+                              (double)(solve.gradient_norm / ramp->g0), (double)(2 * w->step), solve.stuck));
       *result = INCREMENT_STOP;
     }
     PetscFunctionReturn(0);
@@ -513,7 +516,8 @@ static PetscErrorCode Increment(FNRamp ramp, Walk *w, PetscReal goal, PetscLogDo
       PetscCall(VecAXPY(ramp->u_previous, 1, ramp->u));
       if (w->locating) w->step = w->nominal_step;
       w->locating = PETSC_FALSE;
-    } else if (w->locating) w->step = FNFractureAimBySlope(ramp->fracture, new_ratio, slope, ramp->strain_step_min, w->nominal_step);
+    } else if (w->locating)
+      w->step = FNFractureAimBySlope(ramp->fracture, new_ratio, slope, ramp->strain_step_min, w->nominal_step);
     w->ratio = new_ratio;
   }
   if (ramp->predictor == FN_PREDICTOR_TANGENT && !*failure) PetscCall(Tangent(ramp));

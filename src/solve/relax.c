@@ -201,8 +201,8 @@ PetscErrorCode FNRelaxSolve(FNRelax relax, PetscInt n, const PetscInt region[], 
   FNEnergyScatterFree(e, u, relax->x);
   PetscCall(FNEnergySetRegion(e, n, region));
   PetscCall(FNEnergyEvaluate(e, relax->x, NULL, &E, relax->gradient));
-  E_start = E;
-  gnorm   = RegionGradient(relax, n, region, g_region);
+  E_start                       = E;
+  gnorm                         = RegionGradient(relax, n, region, g_region);
   result->initial_gradient_norm = gnorm;
   while (gnorm > gtol && result->iterations < max_it) {
     cholmod_sparse  S;
@@ -244,13 +244,16 @@ PetscErrorCode FNRelaxSolve(FNRelax relax, PetscInt n, const PetscInt region[], 
         predicted -= g_region[c] * step[c];
         for (PetscInt k = ((PetscInt *)S.p)[c]; k < ((PetscInt *)S.p)[c + 1]; k++) {
           const PetscInt r = ((PetscInt *)S.i)[k];
-          if (r < c) predicted -= step[r] * ((double *)S.x)[k] * step[c];
-          else if (r == c) predicted -= 0.5 * step[c] * ((double *)S.x)[k] * step[c];
+          if (r < c)
+            predicted -= step[r] * ((double *)S.x)[k] * step[c];
+          else if (r == c)
+            predicted -= 0.5 * step[c] * ((double *)S.x)[k] * step[c];
         }
       }
       MoveRegion(relax, n, region, step);
       PetscCall(FNEnergyEvaluate(e, relax->x, NULL, &E_trial, NULL));
-      if (PetscIsInfOrNanReal(E_trial)) accepted = PETSC_FALSE;
+      if (PetscIsInfOrNanReal(E_trial))
+        accepted = PETSC_FALSE;
       else if (predicted > noise) {
         const PetscReal rho = (E - E_trial) / predicted;
         accepted            = (PetscBool)(rho > 1e-4);
@@ -262,7 +265,8 @@ PetscErrorCode FNRelaxSolve(FNRelax relax, PetscInt n, const PetscInt region[], 
       if (!accepted) {
         MoveRegion(relax, n, region, NULL);
         mu = mu > 0 ? 4 * mu : 1e-6;
-      } else if (mu < 1e-9) mu = 0;
+      } else if (mu < 1e-9)
+        mu = 0;
     }
     cholmod_free_factor(&L, &relax->common);
     PetscCall(PetscFree3(S.p, S.i, S.x));

@@ -26,8 +26,10 @@ static PetscErrorCode ApplyFactor(PC pc, Vec b, Vec x)
   PetscCall(PCShellGetContext(pc, &chol));
   PetscCall(FNCholmodHasFactor(chol, &has));
   /* A solve that converged before any linear solve has no factor yet. */
-  if (has) PetscCall(FNCholmodApply(chol, b, x));
-  else PetscCall(VecCopy(b, x));
+  if (has)
+    PetscCall(FNCholmodApply(chol, b, x));
+  else
+    PetscCall(VecCopy(b, x));
   PetscFunctionReturn(0);
 }
 
@@ -68,7 +70,8 @@ PetscErrorCode FNStabilityCreate(FNCholmod chol, FNStability *stability_out)
     PetscCall(PCShellSetName(pc, "the Newton solve's CHOLMOD factor"));
     PetscCall(PCShellSetContext(pc, chol));
     PetscCall(PCShellSetApply(pc, ApplyFactor));
-  } else PetscCall(PCSetType(pc, PCNONE));
+  } else
+    PetscCall(PCSetType(pc, PCNONE));
   PetscCall(EPSSetFromOptions(s->eps));
   *stability_out = s;
   PetscFunctionReturn(0);
@@ -91,11 +94,11 @@ PetscErrorCode FNStabilityDestroy(FNStability *s)
    can break down (a subspace of dimension near n). */
 static PetscErrorCode LowestDense(Mat H, PetscReal *lambda, Vec v)
 {
-  Mat           D;
-  PetscScalar  *a, *z, *work;
-  PetscReal    *w, abstol = 0, unused = 0;
-  PetscBLASInt  n, one = 1, found, lwork, *iwork, *fail, info;
-  PetscInt      size;
+  Mat          D;
+  PetscScalar *a, *z, *work;
+  PetscReal   *w, abstol = 0, unused = 0;
+  PetscBLASInt n, one = 1, found, lwork, *iwork, *fail, info;
+  PetscInt     size;
 
   PetscFunctionBeginUser;
   PetscCall(MatGetSize(H, &size, NULL));
@@ -161,7 +164,8 @@ PetscErrorCode FNStabilityLowest(FNStability s, Mat H, PetscReal *lambda, Vec v,
   }
   PetscCall(EPSGetIterationNumber(s->eps, its));
   PetscCall(EPSGetConverged(s->eps, &nconv));
-  if (nconv > 0) PetscCall(EPSGetEigenpair(s->eps, 0, lambda, &ki, s->guess, NULL));
+  if (nconv > 0)
+    PetscCall(EPSGetEigenpair(s->eps, 0, lambda, &ki, s->guess, NULL));
   else {
     /* Not converged: the Rayleigh quotient of the current Ritz vector. */
     BV        bv;

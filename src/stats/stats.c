@@ -126,7 +126,8 @@ static PetscErrorCode FitBins(const FNStatsOptions *o, PetscInt first, PetscInt 
 static PetscErrorCode CheckCurve(const FNCurve *c)
 {
   PetscFunctionBeginUser;
-  PetscCheck(c->n >= 1, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "sample %s: the curve has no points", c->label);
+  /* A left-out sample may have no points (an ensemble sample that failed before its first equilibrium). */
+  PetscCheck(c->n >= 1 || c->excluded, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "sample %s: the curve has no points", c->label);
   for (PetscInt i = 0; i < c->n; i++) {
     PetscCheck(!PetscIsInfOrNanReal(c->strain[i]) && !PetscIsInfOrNanReal(c->stress[i]), PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "sample %s: point %" PetscInt_FMT " is (%g, %g), expected finite numbers", c->label, i, (double)c->strain[i],
                (double)c->stress[i]);
@@ -198,7 +199,8 @@ PetscErrorCode FNStatsCompute(PetscInt n, const FNCurve curves[], const FNStatsO
     s->label    = curves[i].label;
     s->excluded = curves[i].excluded;
     s->n_points = curves[i].n;
-    PetscCall(FNCurvePeak(&curves[i], &s->sigma_c, &s->peak_strain));
+    s->sigma_c = s->peak_strain = NAN; /* an empty field in the tables */
+    if (curves[i].n > 0) PetscCall(FNCurvePeak(&curves[i], &s->sigma_c, &s->peak_strain));
     PetscCall(PetscMalloc2(PetscMax(m, 1), &s->bin_stress, PetscMax(m, 1), &s->bin_modulus));
     for (PetscInt k = 0; k < m; k++) s->bin_stress[k] = s->bin_modulus[k] = NAN;
     if (s->excluded) {

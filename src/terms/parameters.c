@@ -53,7 +53,8 @@ PetscErrorCode FNRepulsionParametersFromOptions(FNRepulsionParameters *p)
   PetscFunctionBeginUser;
   PetscOptionsBegin(PETSC_COMM_WORLD, NULL, "Repulsion between nodes of different fibrils", NULL);
   p->form = FN_REPULSION_WCA;
-  PetscCall(PetscOptionsEnum("-repulsion", "Form: wca (cut at 2^(1/6) sigma, shifted: smooth), cut (the paper's, cut at sigma: force jumps) or wca_c2 (wca with its curvature continuous at the cut-off too)", NULL, FNRepulsionForms, (PetscEnum)p->form, (PetscEnum *)&p->form, NULL));
+  PetscCall(PetscOptionsEnum("-repulsion", "Form: wca (cut at 2^(1/6) sigma, shifted: smooth), cut (the paper's, cut at sigma: force jumps) or wca_c2 (wca with its curvature continuous at the cut-off too)", NULL, FNRepulsionForms, (PetscEnum)p->form,
+                             (PetscEnum *)&p->form, NULL));
   p->epsilon = 0.165;
   PetscCall(PetscOptionsReal("-lj_epsilon", "Lennard-Jones epsilon (pJ)", NULL, p->epsilon, &p->epsilon, NULL));
   p->sigma = 0.075;

@@ -3,6 +3,7 @@
 
 static const char *const term_names[]                = {"stretch", "bend", "repulsion", "link"};
 static PetscErrorCode (*const term_create[])(FNTerm) = {FNTermCreate_Stretch, FNTermCreate_Bend, FNTermCreate_Repulsion, FNTermCreate_Link};
+static const FNTermRole term_role[]                  = {FN_TERM_FIBRIL, FN_TERM_FIBRIL, FN_TERM_CONTACT, FN_TERM_LINK};
 
 PetscErrorCode FNTermNames(PetscInt *n, const char *const **names)
 {
@@ -22,7 +23,8 @@ PetscErrorCode FNTermCreate(const char name[], FNNetwork net, FNTerm *term)
   PetscCheck(i < (PetscInt)PETSC_STATIC_ARRAY_LENGTH(term_names), PETSC_COMM_SELF, PETSC_ERR_ARG_UNKNOWN_TYPE, "-terms: unknown term \"%s\"; expected stretch, bend, repulsion or link", name);
   PetscCall(PetscNew(term));
   PetscCall(PetscStrncpy((*term)->name, name, sizeof((*term)->name)));
-  (*term)->net = net;
+  (*term)->net  = net;
+  (*term)->role = term_role[i];
   PetscCall(term_create[i](*term));
   PetscCall((*term)->ops.setup(*term));
   PetscFunctionReturn(0);

@@ -171,9 +171,9 @@ static PetscErrorCode LimitStep(FNTerm term, const PetscReal *x, const PetscReal
       const PetscReal t = -dD / DD;
       if (t >= 1 || dd - dD * dD / DD >= floor * floor) continue;
     }
-    disc  = dD * dD - DD * (dd - floor * floor);
-    alpha = disc > 0 ? (-dD - PetscSqrtReal(disc)) / DD : 0;
-    alpha = PetscMin(PetscMax(alpha, 0), 1);
+    disc     = dD * dD - DD * (dd - floor * floor);
+    alpha    = disc > 0 ? (-dD - PetscSqrtReal(disc)) / DD : 0;
+    alpha    = PetscMin(PetscMax(alpha, 0), 1);
     scale[p] = PetscMin(scale[p], alpha);
     scale[q] = PetscMin(scale[q], alpha);
   }

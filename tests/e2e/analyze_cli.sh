@@ -106,7 +106,7 @@ if command -v gnuplot > /dev/null 2>&1; then
   missing=""
   for f in $figures; do head -c 8 "$tmp/plots/$f" 2>/dev/null | grep -q 'PNG' || missing="$missing $f"; done
   if [ -z "$missing" ] && [ ! -s "$tmp/err" ]; then echo "ok analyze_writes_figures"; else echo "not ok analyze_writes_figures: missing$missing; $(head -c 300 "$tmp/err")"; fi
-else echo "ok analyze_writes_figures # skipped: gnuplot not installed"; fi
+else echo "ok analyze_writes_figures # skip: gnuplot not installed"; fi
 "$bin" analyze -curves "$files" -out "$tmp/nognuplot" -stats_gnuplot /nonexistent/gnuplot > /dev/null 2> "$tmp/err"
 status=$?
 missing=""

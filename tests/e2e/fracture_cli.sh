@@ -53,7 +53,18 @@ if command -v mpirun > /dev/null; then
   # shellcheck disable=SC2086
   if OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun -n 2 --oversubscribe "$bin" $ensemble -out "$tmp/e3" > "$tmp/e3.log" 2>&1 && cmp -s "$tmp/e1/stats/summary.csv" "$tmp/e3/stats/summary.csv"; then echo "ok ensemble_two_ranks_give_same_statistics"
   else echo "not ok ensemble_two_ranks_give_same_statistics: $(tail -3 "$tmp/e3.log" | tr '\n' '|')"; fi
-fi
+else echo "ok ensemble_two_ranks_give_same_statistics # skip: mpirun not installed"; fi
+# A failing sample (its network cannot be placed with so few attempts: seed 2
+# fails, seed 3 does not) is recorded with its reason, the ensemble goes on
+# and ends on both ranks (none waits at a collective call).
+failing="ensemble -samples 2 -seed 2 -fibrils 70 -nodes_per_fibril 11 -box 1.6,3,1.6 -grip_width 0.3 -place_attempts 700 $breaking -stats_strain_bin 0.005 -stats_bootstrap 99 -stats_plots false"
+if command -v mpirun > /dev/null; then
+  # shellcheck disable=SC2086
+  if timeout 300 env OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun -n 2 --oversubscribe "$bin" $failing -out "$tmp/e4" > "$tmp/e4.log" 2>&1 &&
+    grep -q '^0,2,.*,0,0,.*"error: Could not place fibril' "$tmp/e4/sample_0000/result.csv" && grep -q '^1,3,.*,1,1,' "$tmp/e4/sample_0001/result.csv" &&
+    grep -q "^sample_0000,0,.*,excluded," "$tmp/e4/stats/samples.csv" && grep -q "2 samples (1 used in the statistics)" "$tmp/e4.log"; then echo "ok ensemble_records_a_failing_sample_and_goes_on"
+  else echo "not ok ensemble_records_a_failing_sample_and_goes_on: $(tail -3 "$tmp/e4.log" | tr '\n' '|')"; fi
+else echo "ok ensemble_records_a_failing_sample_and_goes_on # skip: mpirun not installed"; fi
 # shellcheck disable=SC2086
 if "$bin" ensemble $scene -out "$tmp/bad" > /dev/null 2> "$tmp/err"; then echo "not ok ensemble_needs_samples: accepted"
 elif [ "$(wc -l < "$tmp/err")" -eq 1 ] && grep -q -- "-samples" "$tmp/err"; then echo "ok ensemble_needs_samples"; else echo "not ok ensemble_needs_samples: $(head -c 300 "$tmp/err")"; fi

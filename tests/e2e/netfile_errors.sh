@@ -98,7 +98,7 @@ else echo "not ok coincident_nodes_error: $(cat "$tmp/err")"; fi
 # A missing file, a bad option: one line naming it, non-zero exit.
 if "$bin" energy -net "$tmp/none.txt" 2> "$tmp/err" >/dev/null; then echo "not ok missing_file: accepted"
 elif grep -q "Cannot open network file $tmp/none.txt" "$tmp/err"; then echo "ok missing_file"; else echo "not ok missing_file: $(cat "$tmp/err")"; fi
-for case in "-link_prob 1.5|-link_prob 1.5" "-fibrils 0|-fibrils 0" "-box 1,2|-box takes three" "-repulsion soft|-repulsion"; do
+for case in "-link_prob 1.5|-link_prob 1.5" "-fibrils 0|-fibrils 0" "-box 1,2|-box takes three" "-box 1,2,3,4|-box: 4 values given, expected at most 3" "-repulsion soft|-repulsion"; do
   opt=${case%%|*} want=${case#*|}
   # shellcheck disable=SC2086
   if "$bin" generate $opt -net_out "$tmp/x.txt" 2> "$tmp/err" >/dev/null; then echo "not ok bad_option $opt: accepted"

@@ -40,10 +40,21 @@ else echo "not ok ramp_stop_names_the_stuck_region: $(tail -1 "$tmp/log")"; fi
 if awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; if (!("lowest_curvature" in c)) bad = 1; next }
   NR > 2 && !($c["lowest_curvature"] + 0 > -1e-8 && $c["lowest_curvature"] != "") { bad = 1 } END { exit bad }' "$tmp/out/curve.csv"; then echo "ok ramp_lowest_curvature_column"
 else echo "not ok ramp_lowest_curvature_column: $(head -3 "$tmp/out/curve.csv" | tr '\n' '|')"; fi
-for case in "-strain_step -1|-strain_step" "-strain_path 0.1,2|-strain_path" "-ramp_rtol 0|-ramp_rtol" "-ramp_stall_rtol 1|-ramp_stall_rtol"; do
+for case in "-strain_step -1|-strain_step" "-strain_path 0.1,2|-strain_path" "-terms stretch,bend,link,repulsion,link|-terms: 5 values given" "-ramp_rtol 0|-ramp_rtol" "-ramp_stall_rtol 1|-ramp_stall_rtol"; do
   opt=${case%%|*} want=${case#*|}
   # shellcheck disable=SC2086
   if "$bin" ramp -net "$tmp/net.txt" -out "$tmp/bad" $opt > /dev/null 2> "$tmp/err"; then echo "not ok ramp_bad_option $opt: accepted"
   elif [ "$(wc -l < "$tmp/err")" -eq 1 ] && grep -q -- "$want" "$tmp/err"; then echo "ok ramp_bad_option $opt"
   else echo "not ok ramp_bad_option $opt: $(head -c 300 "$tmp/err" | tr '\n' '|')"; fi
 done
+# Lists of any length are read whole (PETSc's readers stop silently at the
+# array's size): a path of 33 strains ends at its 33rd, 70 snapshot strains
+# give 70 snapshots.
+path=$(for i in $(seq 16); do printf "0.001,0,"; done)0.002
+if "$bin" ramp -net "$tmp/net.txt" -out "$tmp/long" -strain_path "$path" > "$tmp/log" 2>&1 &&
+  [ "$(tail -1 "$tmp/long/curve.csv" | cut -d, -f1)" = 0.002 ]; then echo "ok ramp_reads_a_long_strain_path"
+else echo "not ok ramp_reads_a_long_strain_path: last row $(tail -1 "$tmp/long/curve.csv" | cut -d, -f1), $(tail -1 "$tmp/log")"; fi
+snapshots=$(LC_ALL=C seq -s, 0.0002 0.0002 0.014)
+if "$bin" ramp -net "$tmp/net.txt" -out "$tmp/snaps" -strain_max 0.014 -snapshot_strains "$snapshots" > "$tmp/log" 2>&1 &&
+  [ "$(ls "$tmp/snaps" | grep -c '^snapshot_.*vtk$')" -eq 70 ]; then echo "ok ramp_writes_every_listed_snapshot"
+else echo "not ok ramp_writes_every_listed_snapshot: $(ls "$tmp/snaps" | grep -c '^snapshot_') snapshots, $(tail -1 "$tmp/log")"; fi

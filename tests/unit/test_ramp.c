@@ -135,14 +135,15 @@ static PetscErrorCode CheckLoadUnload(const char *label, const char *option, con
   {
     /* Every state is a minimum: its lowest curvature, found by the check
        (not left at 0, as when unchecked), is not negative. */
-    PetscReal lowest = PETSC_MAX_REAL;
+    PetscReal lowest  = PETSC_MAX_REAL;
     PetscBool checked = PETSC_TRUE;
     for (PetscInt r = 1; r < rec.n; r++) {
       lowest  = PetscMin(lowest, rec.row[r].lowest_curvature);
       checked = (PetscBool)(checked && rec.row[r].lowest_curvature != 0);
     }
     PetscCall(PetscSNPrintf(name, sizeof(name), "%s_every_state_a_minimum", label));
-    CheckReport((PetscBool)(rec.n == 9 && checked && lowest >= -1e-8 && rec.summary.saddles_kept == 0), name, "lowest curvature %g N/m over the ramp, every row checked %d, saddles kept %" PetscInt_FMT, (double)lowest, (int)checked, rec.summary.saddles_kept);
+    CheckReport((PetscBool)(rec.n == 9 && checked && lowest >= -1e-8 && rec.summary.saddles_kept == 0), name, "lowest curvature %g N/m over the ramp, every row checked %d, saddles kept %" PetscInt_FMT, (double)lowest, (int)checked,
+                rec.summary.saddles_kept);
   }
   PetscCall(PetscFree(rec.x_last));
   PetscCall(FNNetworkDestroy(&net));
@@ -200,9 +201,12 @@ static PetscErrorCode CheckBucklingFromStraight(PetscBool check)
   for (PetscInt r = 1; r < rec.n; r++) lowest = PetscMin(lowest, rec.row[r].lowest_curvature);
   if (check) {
     CheckReport((PetscBool)(completed && !rec.nan_seen && rec.summary.saddles_left > 0), "straight_strut_leaves_its_saddle", "completed %d, saddles left %" PetscInt_FMT, (int)completed, rec.summary.saddles_left);
-    CheckReport((PetscBool)(deflection > 0.05 && PetscAbsReal(force / euler - 1) < 0.05), "straight_strut_ends_buckled_at_euler_load", "largest transverse deflection %g um, compressive force %g uN, Euler load %g uN", (double)deflection, (double)force, (double)euler);
+    CheckReport((PetscBool)(deflection > 0.05 && PetscAbsReal(force / euler - 1) < 0.05), "straight_strut_ends_buckled_at_euler_load", "largest transverse deflection %g um, compressive force %g uN, Euler load %g uN", (double)deflection,
+                (double)force, (double)euler);
     CheckReport((PetscBool)(lowest >= -1e-8 && rec.summary.saddles_kept == 0), "straight_strut_states_are_minima", "lowest curvature %g N/m, saddles kept %" PetscInt_FMT, (double)lowest, rec.summary.saddles_kept);
-  } else CheckReport((PetscBool)(completed && deflection < 1e-9 && force > 1.5 * euler), "straight_strut_without_check_stays_on_its_saddle", "largest transverse deflection %g um, compressive force %g uN (Euler load %g uN)", (double)deflection, (double)force, (double)euler);
+  } else
+    CheckReport((PetscBool)(completed && deflection < 1e-9 && force > 1.5 * euler), "straight_strut_without_check_stays_on_its_saddle", "largest transverse deflection %g um, compressive force %g uN (Euler load %g uN)", (double)deflection,
+                (double)force, (double)euler);
   PetscCall(PetscFree(rec.x_last));
   PetscCall(FNNetworkDestroy(&net));
   PetscFunctionReturn(0);

@@ -259,10 +259,10 @@ static PetscErrorCode CheckPrescribedBlock(void)
    (FNEnergyAddHessianValues) are the full Hessian's in the region columns. */
 static PetscErrorCode CheckRegion(void)
 {
-  FNNetwork  net;
-  FNEnergy   energy;
-  PetscReal *x, *g_full, *g_region, *dense, E0, E1, R0, R1, err_g = 0, gmax = 0, err_h = 0, hmax = 0;
-  PetscInt   region[3] = {2, 7, 11}, n_values, n;
+  FNNetwork    net;
+  FNEnergy     energy;
+  PetscReal   *x, *g_full, *g_region, *dense, E0, E1, R0, R1, err_g = 0, gmax = 0, err_h = 0, hmax = 0;
+  PetscInt     region[3] = {2, 7, 11}, n_values, n;
   PetscScalar *values;
 
   PetscFunctionBeginUser;
@@ -335,7 +335,8 @@ static PetscErrorCode CheckStepLimit(void)
   for (PetscInt k = 0; k < 3; k++) net->x[3 * p + k] += step[3 * p + k];
   PetscCall(FNSeparation(net->x, p, q, d, &r_after));
   others_scaled = step[3 * 20 + 1] != 0.04;
-  CheckReport((PetscBool)(limited == 1 && PetscAbsReal(r_after - 0.075) < 1e-12 && !others_scaled), "contact_step_stops_at_sigma", "pair %g um apart before, %g after (sigma 0.075), %" PetscInt_FMT " nodes limited", (double)r_before, (double)r_after, limited);
+  CheckReport((PetscBool)(limited == 1 && PetscAbsReal(r_after - 0.075) < 1e-12 && !others_scaled), "contact_step_stops_at_sigma", "pair %g um apart before, %g after (sigma 0.075), %" PetscInt_FMT " nodes limited", (double)r_before, (double)r_after,
+              limited);
   PetscCall(PetscFree(step));
   PetscCall(FNEnergyDestroy(&energy));
   PetscCall(FNNetworkDestroy(&net));
@@ -412,7 +413,8 @@ static PetscErrorCode CheckContinuity(void)
   PetscCall(FNRepulsionParametersFromOptions(&rep));
   range = FNRepulsionRange(&rep);
   FNRepulsionPotential(&rep, range, &phi_lo, &f_lo, &k_lo);
-  CheckReport((PetscBool)CheckClose(k_lo, 72 * rep.epsilon / (range * range), 1e-12, 72 * rep.epsilon / (range * range)), "wca_curvature_jumps_at_cutoff", "curvature %g N/m at the cut-off, 72 eps/r_c^2 = %g", (double)k_lo, (double)(72 * rep.epsilon / (range * range)));
+  CheckReport((PetscBool)CheckClose(k_lo, 72 * rep.epsilon / (range * range), 1e-12, 72 * rep.epsilon / (range * range)), "wca_curvature_jumps_at_cutoff", "curvature %g N/m at the cut-off, 72 eps/r_c^2 = %g", (double)k_lo,
+              (double)(72 * rep.epsilon / (range * range)));
   PetscCall(PetscOptionsSetValue(NULL, "-repulsion", "wca_c2"));
   PetscCall(FNRepulsionParametersFromOptions(&rep));
   FNRepulsionPotential(&rep, range, &phi_lo, &f_lo, &k_lo);
@@ -423,8 +425,8 @@ static PetscErrorCode CheckContinuity(void)
       FNRepulsionPotential(&rep, r, &phi, &f, &k);
       repulsive = (PetscBool)(repulsive && phi > 0 && f < 0);
     }
-    CheckReport((PetscBool)(PetscAbsReal(phi_lo) <= 1e-14 * rep.epsilon && PetscAbsReal(f_lo) <= 1e-12 * rep.epsilon / rep.sigma && PetscAbsReal(k_lo) <= 1e-9 * rep.epsilon / PetscSqr(rep.sigma) && repulsive), "wca_c2_energy_force_curvature_vanish_at_cutoff",
-                "phi %g pJ, force %g uN, curvature %g N/m at r = %g; repulsive inside %d", (double)phi_lo, (double)f_lo, (double)k_lo, (double)range, (int)repulsive);
+    CheckReport((PetscBool)(PetscAbsReal(phi_lo) <= 1e-14 * rep.epsilon && PetscAbsReal(f_lo) <= 1e-12 * rep.epsilon / rep.sigma && PetscAbsReal(k_lo) <= 1e-9 * rep.epsilon / PetscSqr(rep.sigma) && repulsive),
+                "wca_c2_energy_force_curvature_vanish_at_cutoff", "phi %g pJ, force %g uN, curvature %g N/m at r = %g; repulsive inside %d", (double)phi_lo, (double)f_lo, (double)k_lo, (double)range, (int)repulsive);
   }
   PetscFunctionReturn(0);
 }
