@@ -154,13 +154,17 @@ static PetscErrorCode RunSample(SampleResult *r, SampleCurve *curve)
 /* PETSc's error handler while a sample runs: keeps the first message and
    returns the error, so a failing sample ends alone and the ensemble goes
    on (on every rank: none leaves the collective calls behind). */
+typedef struct {
+  char first[256]; /* the first error's message, "" while none */
+} ErrorRecord;
+
 static PetscErrorCode RecordError(MPI_Comm comm, int line, const char *function, const char *file, PetscErrorCode n, PetscErrorType p, const char *message, void *ctx)
 {
-  char *first = (char *)ctx;
+  ErrorRecord *record = (ErrorRecord *)ctx;
 
-  if (p == PETSC_ERROR_INITIAL && !first[0]) {
-    PetscSNPrintf(first, 256, "error: %s (%s)", message && message[0] ? message : "PETSc error", function ? function : "?");
-    for (char *c = first; *c; c++)
+  if (p == PETSC_ERROR_INITIAL && !record->first[0]) {
+    PetscSNPrintf(record->first, sizeof(record->first), "error: %s (%s)", message && message[0] ? message : "PETSc error", function ? function : "?");
+    for (char *c = record->first; *c; c++)
       if (*c == '"' || *c == '\n') *c = '\'';
   }
   return n;
@@ -172,17 +176,18 @@ static PetscErrorCode Sample(const Variation *v, PetscInt seed0, PetscInt i, con
 {
   SampleResult   r;
   SampleCurve    curve = {0};
-  char           path[PETSC_MAX_PATH_LEN], error[256] = "";
+  char           path[PETSC_MAX_PATH_LEN];
+  ErrorRecord    error = {""};
   PetscErrorCode ierr;
 
   PetscFunctionBeginUser;
   PetscCall(PrepareSample(v, seed0, i, &r));
-  PetscCall(PetscPushErrorHandler(RecordError, error));
+  PetscCall(PetscPushErrorHandler(RecordError, &error));
   ierr = RunSample(&r, &curve);
   PetscCall(PetscPopErrorHandler());
   if (ierr) {
     r.completed = PETSC_FALSE;
-    PetscCall(PetscStrncpy(r.status, error[0] ? error : "error", sizeof(r.status)));
+    PetscCall(PetscStrncpy(r.status, error.first[0] ? error.first : "error", sizeof(r.status)));
   }
   PetscCall(FNMakeDirectory(sample_dir));
   PetscCall(PetscSNPrintf(path, sizeof(path), "%s/curve.csv", sample_dir));
@@ -271,14 +276,10 @@ static PetscErrorCode SampleCounterDestroy(SampleCounter *c)
    single row), so the statistics list it with its reason. */
 static PetscErrorCode AppendFailedSample(PetscInt i, const char sample_dir[], PetscInt *n_curves, FNCurve **curves)
 {
-  FNCurve *grown;
-  char     label[32];
+  char label[32];
 
   PetscFunctionBeginUser;
-  PetscCall(PetscMalloc1(*n_curves + 1, &grown));
-  if (*n_curves) PetscCall(PetscArraycpy(grown, *curves, *n_curves));
-  PetscCall(PetscFree(*curves));
-  *curves = grown;
+  PetscCall(PetscRealloc((*n_curves + 1) * sizeof(**curves), curves));
   PetscCall(PetscSNPrintf(label, sizeof(label), "sample_%04" PetscInt_FMT, i));
   PetscCall(FNCurveCreate(label, sample_dir, 0, NULL, NULL, &(*curves)[(*n_curves)++]));
   PetscFunctionReturn(0);
