@@ -53,3 +53,8 @@ PetscErrorCode FNFractureGetCounts(FNFracture fracture, PetscInt *links, PetscIn
 PetscErrorCode FNFractureGetControl(FNFracture fracture, PetscReal *locate_rtol, PetscReal *failure_fraction);
 /* DIR/breaks.csv (every break) and DIR/avalanches.csv. */
 PetscErrorCode FNFractureWrite(FNFracture fracture, const char dir[]);
+/* The run's fracture state (thresholds, breaks, avalanches) as checkpoint
+   records (util.h), and back into a fracture of the same network with
+   nothing broken yet: loading marks the saved breaks broken again. */
+PetscErrorCode FNFractureSave(FNFracture fracture, FILE *file);
+PetscErrorCode FNFractureLoad(FNFracture fracture, FILE *file, const char path[]);

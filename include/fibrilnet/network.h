@@ -52,6 +52,10 @@ PetscErrorCode FNNetworkGaugeLength(FNNetwork net, PetscReal *L0);
 /* Fraction of nodes in the connected cluster (segments and link springs) that
    joins the fixed grip to the moving grip; 0 when none does. */
 PetscErrorCode FNNetworkSpanningFraction(FNNetwork net, PetscReal *fraction);
+/* A 64-bit hash of the network as built (counts, positions, grips,
+   topology, rest lengths; not what broke): a checkpoint is resumed only
+   into the network it was written for. */
+PetscErrorCode FNNetworkFingerprint(FNNetwork net, uint64_t *fingerprint);
 /* Prints counts, volume fraction, density profiles and spanning fraction. */
 PetscErrorCode FNNetworkReport(FNNetwork net, PetscViewer viewer);
 

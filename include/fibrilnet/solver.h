@@ -46,6 +46,20 @@ PetscErrorCode FNRampCreate(FNEnergy energy, FNRamp *ramp);
    of the strain path, with *message saying why. */
 typedef PetscErrorCode (*FNRampMonitor)(FNRamp ramp, const FNRampRow *row, const PetscReal *x, void *ctx);
 PetscErrorCode FNRampRun(FNRamp ramp, FNRampMonitor monitor, void *ctx, PetscBool *completed, const char **message);
+/* Long runs: a resume point is where the run can be saved and resumed
+   from, after an accepted increment and its avalanche with the predictor
+   for the next ready. The callback may save it (FNRampSave) and may set
+   *stop, which ends the run there (*completed false, "interrupted"). */
+typedef PetscErrorCode (*FNRampResumePoint)(FNRamp ramp, void *ctx, PetscBool *stop);
+PetscErrorCode FNRampSetResumePoint(FNRamp ramp, FNRampResumePoint resume_point, void *ctx);
+/* The state at a resume point as checkpoint records (util.h): the walk
+   along the path, the unknowns, the predictor, the summary, the fracture.
+   The curve rows so far are the caller's to save. */
+PetscErrorCode FNRampSave(FNRamp ramp, FILE *f);
+/* Into a ramp created from the same network and options, before FNRampRun,
+   which then continues from that state (the first row it hands on is the
+   one after it). */
+PetscErrorCode FNRampLoad(FNRamp ramp, FILE *f, const char path[]);
 /* Strains the ramp must land on exactly (observables, snapshots). */
 PetscErrorCode FNRampSetStops(FNRamp ramp, PetscInt n, const PetscReal strains[]);
 PetscErrorCode FNRampDestroy(FNRamp *ramp);

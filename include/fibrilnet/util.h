@@ -20,3 +20,18 @@ PetscErrorCode FNMakeDirectory(const char dir[]);
 PetscErrorCode FNOptionsListLength(const char name[], PetscInt *n);
 /* An error naming the option and the limit when it holds more than max values. */
 PetscErrorCode FNOptionsCheckListLength(const char name[], PetscInt max, const char what[]);
+/* An error naming the option and the value when an entry of the list of reals
+   option name holds is empty or not a number (PETSc's own message names only
+   the value). Call it before PetscOptionsRealArray. */
+PetscErrorCode FNOptionsCheckRealList(const char name[]);
+
+/* Tagged binary records (a checkpoint's sections): a tag of up to 15
+   characters, the element size and count, then the elements as bytes. Files
+   are read back only by the same build (sizes are checked, not converted). */
+PetscErrorCode FNRecordWrite(FILE *f, const char tag[], size_t size, PetscInt count, const void *data);
+/* The next record of file path must be tag with count elements of size,
+   read into data; otherwise an error naming path, the tag and what was found. */
+PetscErrorCode FNRecordRead(FILE *f, const char path[], const char tag[], size_t size, PetscInt count, void *data);
+/* The same for a record of any count up to max_count, allocated here
+   (PetscFree it; NULL when the count is 0). */
+PetscErrorCode FNRecordReadAlloc(FILE *f, const char path[], const char tag[], size_t size, PetscInt max_count, PetscInt *count, void *data);

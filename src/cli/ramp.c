@@ -1,7 +1,16 @@
 /* fibrilnet ramp: the quasi-static strain ramp of one network, generated or
    read (-net). Writes DIR/curve.csv (one row per equilibrium), observables
-   and VTK snapshots at chosen strains, and one progress line per increment. */
+   and VTK snapshots at chosen strains, and one progress line per increment.
+   A long run keeps a checkpoint, DIR/checkpoint.bin, of its last resume
+   point every -checkpoint_interval seconds and when SIGINT or SIGTERM
+   arrives, and the options it runs with in DIR/options.txt: -resume DIR
+   continues it. */
 #include "fibrilnet.h"
+#include <errno.h>
+#include <signal.h>
+#include <unistd.h>
+
+#define CHECKPOINT_VERSION 1
 
 typedef struct {
   char       dir[PETSC_MAX_PATH_LEN];
@@ -12,6 +21,14 @@ typedef struct {
   PetscInt   n_observe, n_snapshot;
   FNFracture fracture;  /* NULL when breaking is off */
   PetscInt   n_written; /* breaks already in DIR/breaks.csv */
+
+  FNNetwork   net;
+  const char *net_out; /* -net_out FILE, or NULL: also a network file at each snapshot */
+
+  /* checkpoints */
+  PetscReal      checkpoint_interval; /* s; 0: at every resume point; negative: never */
+  PetscLogDouble last_checkpoint;
+  PetscInt       checkpoints;
 } RampOutput;
 
 static PetscErrorCode WriteCurve(FILE *f, const void *ctx)
@@ -47,6 +64,22 @@ static PetscBool IsListed(PetscReal strain, const PetscReal *list, PetscInt n)
   return PETSC_FALSE;
 }
 
+/* The network at positions x as a network file (broken elements left out);
+   the network itself keeps its reference positions (a checkpoint's
+   fingerprint is taken from them). */
+static PetscErrorCode WriteDeformedNetwork(FNNetwork net, const PetscReal *x, const char path[])
+{
+  PetscReal     *reference = net->x;
+  PetscErrorCode ierr;
+
+  PetscFunctionBeginUser;
+  net->x = (PetscReal *)x;
+  ierr   = FNNetworkWrite(net, path);
+  net->x = reference;
+  PetscCall(ierr);
+  PetscFunctionReturn(0);
+}
+
 static PetscErrorCode Monitor(FNRamp ramp, const FNRampRow *row, const PetscReal *x, void *ctx)
 {
   RampOutput *out = (RampOutput *)ctx;
@@ -72,6 +105,10 @@ static PetscErrorCode Monitor(FNRamp ramp, const FNRampRow *row, const PetscReal
   if (IsListed(row->strain, out->snapshot, out->n_snapshot)) {
     PetscCall(PetscSNPrintf(path, sizeof(path), "%s/snapshot_%.4f.vtk", out->dir, (double)row->strain));
     PetscCall(FNWriteVTK(out->energy, x, path));
+    if (out->net_out) {
+      PetscCall(PetscSNPrintf(path, sizeof(path), "%s/snapshot_%.4f.net", out->dir, (double)row->strain));
+      PetscCall(WriteDeformedNetwork(out->net, x, path));
+    }
   }
   {
     /* The time left to the end of the strain path, at the pace so far; with
@@ -87,6 +124,164 @@ static PetscErrorCode Monitor(FNRamp ramp, const FNRampRow *row, const PetscReal
     PetscCall(PetscPrintf(PETSC_COMM_WORLD, "strain %.5f  stress %10.5g MPa  newton %2" PetscInt_FMT "  cg %4" PetscInt_FMT "  factorizations %3" PetscInt_FMT "  |g|/g0 %8.2e  elapsed %7.1f s%s%s\n", (double)row->strain, (double)row->stress,
                           row->newton_its, row->linear_its, row->factorizations, (double)row->relative_gradient, (double)row->seconds, left, broken));
   }
+  PetscFunctionReturn(0);
+}
+
+/* ---- checkpoints ---- */
+
+/* The signal that asked the run to stop (0: none). The handler only notes it
+   (and says so); the ramp checkpoints and stops at its next resume point. A
+   second signal, with the default action restored, ends the process at once. */
+static volatile sig_atomic_t stop_signal;
+
+static void NoteStopSignal(int sig)
+{
+  static const char note[] = "\nfibrilnet: signal received: the ramp will write its checkpoint and stop after the current increment (signal again to stop at once)\n";
+  stop_signal              = sig;
+  (void)!write(STDERR_FILENO, note, sizeof(note) - 1);
+}
+
+typedef struct {
+  PetscInt version, n_nodes, n_links, n_segments;
+  uint64_t fingerprint;
+} CheckpointHeader;
+
+typedef struct {
+  RampOutput *out;
+  FNRamp      ramp;
+} CheckpointContext;
+
+static PetscErrorCode FillHeader(FNNetwork net, CheckpointHeader *h)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscMemzero(h, sizeof(*h)));
+  h->version    = CHECKPOINT_VERSION;
+  h->n_nodes    = net->n_nodes;
+  h->n_links    = net->n_links;
+  h->n_segments = net->n_segments;
+  PetscCall(FNNetworkFingerprint(net, &h->fingerprint));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode WriteCheckpoint(FILE *f, const void *ctx)
+{
+  const CheckpointContext *c = (const CheckpointContext *)ctx;
+  CheckpointHeader         h;
+
+  PetscFunctionBeginUser;
+  PetscCall(FillHeader(c->out->net, &h));
+  PetscCall(FNRecordWrite(f, "fibrilnet_ckpt", sizeof(h), 1, &h));
+  PetscCall(FNRampSave(c->ramp, f));
+  PetscCall(FNRecordWrite(f, "curve_rows", sizeof(FNRampRow), c->out->n_rows, c->out->rows));
+  PetscFunctionReturn(0);
+}
+
+/* At each resume point: a checkpoint when the interval has passed or a
+   signal asked to stop, and then the stop. */
+static PetscErrorCode ResumePoint(FNRamp ramp, void *ctx, PetscBool *stop)
+{
+  RampOutput          *out = (RampOutput *)ctx;
+  const PetscLogDouble now = MPI_Wtime();
+
+  PetscFunctionBeginUser;
+  *stop = (PetscBool)(stop_signal != 0);
+  if (*stop || (out->checkpoint_interval >= 0 && now - out->last_checkpoint >= out->checkpoint_interval)) {
+    CheckpointContext c = {out, ramp};
+    char              path[PETSC_MAX_PATH_LEN];
+    PetscCall(PetscSNPrintf(path, sizeof(path), "%s/checkpoint.bin", out->dir));
+    PetscCall(FNFileWrite(path, WriteCheckpoint, &c));
+    out->last_checkpoint = MPI_Wtime();
+    out->checkpoints++;
+    PetscCall(PetscInfo(NULL, "Checkpoint %" PetscInt_FMT " written to %s at strain %g\n", out->checkpoints, path, (double)out->rows[out->n_rows - 1].strain));
+  }
+  PetscFunctionReturn(0);
+}
+
+/* DIR/checkpoint.bin back into the ramp and the rows; the files the rows
+   describe are rewritten, so rows written after the checkpoint are gone. */
+static PetscErrorCode LoadCheckpoint(RampOutput *out, FNRamp ramp)
+{
+  char             path[PETSC_MAX_PATH_LEN];
+  FILE            *f;
+  CheckpointHeader saved, expected;
+  PetscErrorCode   ierr;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscSNPrintf(path, sizeof(path), "%s/checkpoint.bin", out->dir));
+  f = fopen(path, "rb");
+  PetscCheck(f, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "-resume %s: cannot open %s: %s (a run that finished leaves no checkpoint)", out->dir, path, strerror(errno));
+  PetscCall(FillHeader(out->net, &expected));
+  ierr = FNRecordRead(f, path, "fibrilnet_ckpt", sizeof(saved), 1, &saved);
+  if (!ierr && saved.version != CHECKPOINT_VERSION)
+    ierr = PetscError(PETSC_COMM_SELF, __LINE__, PETSC_FUNCTION_NAME, __FILE__, PETSC_ERR_FILE_UNEXPECTED, PETSC_ERROR_INITIAL, "%s: checkpoint version %" PetscInt_FMT ", this build reads version %d", path, saved.version, CHECKPOINT_VERSION);
+  if (!ierr && (saved.n_nodes != expected.n_nodes || saved.n_links != expected.n_links || saved.n_segments != expected.n_segments || saved.fingerprint != expected.fingerprint))
+    ierr = PetscError(PETSC_COMM_SELF, __LINE__, PETSC_FUNCTION_NAME, __FILE__, PETSC_ERR_ARG_INCOMP, PETSC_ERROR_INITIAL,
+                      "%s: written for another network (%" PetscInt_FMT " nodes, %" PetscInt_FMT " links, %" PetscInt_FMT " segments; this one has %" PetscInt_FMT ", %" PetscInt_FMT ", %" PetscInt_FMT "%s): resume with the run's network options",
+                      path, saved.n_nodes, saved.n_links, saved.n_segments, expected.n_nodes, expected.n_links, expected.n_segments,
+                      saved.n_nodes == expected.n_nodes && saved.n_links == expected.n_links && saved.n_segments == expected.n_segments ? ", but other positions or topology" : "");
+  if (!ierr) ierr = FNRampLoad(ramp, f, path);
+  if (!ierr) ierr = FNRecordReadAlloc(f, path, "curve_rows", sizeof(FNRampRow), PETSC_MAX_INT, &out->n_rows, &out->rows);
+  if (!ierr && out->n_rows == 0) ierr = PetscError(PETSC_COMM_SELF, __LINE__, PETSC_FUNCTION_NAME, __FILE__, PETSC_ERR_FILE_UNEXPECTED, PETSC_ERROR_INITIAL, "%s: holds no curve rows", path);
+  if (!ierr && fgetc(f) != EOF) ierr = PetscError(PETSC_COMM_SELF, __LINE__, PETSC_FUNCTION_NAME, __FILE__, PETSC_ERR_FILE_UNEXPECTED, PETSC_ERROR_INITIAL, "%s: has data after its last section (damaged?)", path);
+  (void)fclose(f);
+  PetscCall(ierr);
+  out->capacity = out->n_rows;
+  PetscCall(PetscPrintf(PETSC_COMM_WORLD, "resumed from %s at strain %g after %.1f s (%" PetscInt_FMT " equilibria)\n", path, (double)out->rows[out->n_rows - 1].strain, (double)out->rows[out->n_rows - 1].seconds, out->n_rows));
+  PetscCall(PetscSNPrintf(path, sizeof(path), "%s/curve.csv", out->dir));
+  PetscCall(FNFileWrite(path, WriteCurve, out));
+  if (out->fracture) PetscCall(FNFractureWrite(out->fracture, out->dir));
+  out->n_written = out->rows[out->n_rows - 1].broken_links + out->rows[out->n_rows - 1].broken_segments;
+  PetscFunctionReturn(0);
+}
+
+/* -resume DIR: the options of the run in DIR/options.txt, each unless the
+   command line gives it too (so a resumed run may change, say, -strain_max
+   or the solver's options; the checkpoint refuses another network). */
+static PetscErrorCode ApplyRunOptions(const char dir[])
+{
+  char     path[PETSC_MAX_PATH_LEN], line[4096];
+  FILE    *f;
+  PetscInt number = 0;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscSNPrintf(path, sizeof(path), "%s/options.txt", dir));
+  f = fopen(path, "r");
+  PetscCheck(f, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "-resume %s: cannot open %s: %s (is it the -out directory of a ramp?)", dir, path, strerror(errno));
+  while (fgets(line, sizeof(line), f)) {
+    char     *name = line, *value;
+    size_t    length;
+    PetscBool given, skip;
+    number++;
+    PetscCall(PetscStrlen(line, &length));
+    if (length == sizeof(line) - 1 && line[length - 1] != '\n') {
+      (void)fclose(f);
+      SETERRQ(PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s line %" PetscInt_FMT ": longer than %zu characters", path, number, sizeof(line) - 2);
+    }
+    while (length && (line[length - 1] == '\n' || line[length - 1] == '\r')) line[--length] = 0;
+    if (!length || line[0] == '#') continue;
+    if (line[0] != '-') {
+      (void)fclose(f);
+      SETERRQ(PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s line %" PetscInt_FMT ": \"%s\" is not an option (expected -name [value])", path, number, line);
+    }
+    value = strchr(line, ' ');
+    if (value) *value++ = 0;
+    PetscCall(PetscStrcmp(name, "-resume", &skip));
+    PetscCall(PetscOptionsHasName(NULL, NULL, name, &given));
+    if (!skip && !given) PetscCall(PetscOptionsSetValue(NULL, name, value));
+  }
+  (void)fclose(f);
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode WriteRunOptions(FILE *f, const void *ctx)
+{
+  PetscViewer viewer;
+
+  PetscFunctionBeginUser;
+  (void)ctx;
+  PetscCall(PetscViewerASCIIOpenWithFILE(PETSC_COMM_SELF, f, &viewer));
+  PetscCall(PetscOptionsView(NULL, viewer));
+  PetscCall(PetscViewerDestroy(&viewer));
   PetscFunctionReturn(0);
 }
 
@@ -123,17 +318,27 @@ static PetscErrorCode ReportFracture(FNRamp ramp, RampOutput *out)
 
 PetscErrorCode FNCommandRamp(void)
 {
-  RampOutput  out;
-  FNNetwork   net;
-  FNRamp      ramp;
-  PetscBool   completed, help;
-  const char *message;
-  PetscReal  *stops;
-  char        net_out[PETSC_MAX_PATH_LEN];
+  RampOutput       out;
+  FNNetwork        net;
+  FNRamp           ramp;
+  PetscBool        completed, help;
+  const char      *message;
+  PetscReal       *stops;
+  char             net_out[PETSC_MAX_PATH_LEN], resume[PETSC_MAX_PATH_LEN] = "", path[PETSC_MAX_PATH_LEN];
+  PetscBool        resuming, out_given;
+  struct sigaction on_stop, saved_int, saved_term;
 
   PetscFunctionBeginUser;
   PetscCall(PetscMemzero(&out, sizeof(out)));
   PetscCall(PetscStrncpy(out.dir, "out", sizeof(out.dir)));
+  /* Before anything reads an option: a resumed run's options are its own. */
+  PetscCall(PetscOptionsGetString(NULL, NULL, "-resume", resume, sizeof(resume), &resuming));
+  PetscCheck(!resuming || resume[0], PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "-resume: expected the -out directory of the run to resume");
+  if (resuming) {
+    PetscCall(PetscOptionsHasName(NULL, NULL, "-out", &out_given));
+    PetscCall(ApplyRunOptions(resume));
+    if (!out_given) PetscCall(PetscOptionsSetValue(NULL, "-out", resume));
+  }
   PetscCall(FNOptionsListLength("-observe_strains", &out.n_observe));
   PetscCall(FNOptionsListLength("-snapshot_strains", &out.n_snapshot));
   PetscCall(PetscMalloc2(PetscMax(out.n_observe, 1), &out.observe, PetscMax(out.n_snapshot, 1), &out.snapshot));
@@ -142,10 +347,16 @@ PetscErrorCode FNCommandRamp(void)
   PetscCall(PetscOptionsRealArray("-observe_strains", "Strains at which to write the paper's observables (angles, energy per fibril and link)", NULL, out.observe, &out.n_observe, NULL));
   PetscCall(PetscOptionsRealArray("-snapshot_strains", "Strains at which to write VTK snapshots", NULL, out.snapshot, &out.n_snapshot, NULL));
   net_out[0] = 0;
-  PetscCall(PetscOptionsString("-net_out", "At the end, write the deformed (and broken) network as a network file, to start another ramp from", NULL, net_out, net_out, sizeof(net_out), NULL));
+  PetscCall(PetscOptionsString("-net_out", "At the end, write the deformed (and broken) network as a network file, to start another ramp from (and DIR/snapshot_<strain>.net at each -snapshot_strains)", NULL, net_out, net_out, sizeof(net_out), NULL));
+  out.checkpoint_interval = 300;
+  PetscCall(
+      PetscOptionsReal("-checkpoint_interval", "Seconds between checkpoints of the last equilibrium (DIR/checkpoint.bin; 0: after every increment; negative: only on SIGINT/SIGTERM)", NULL, out.checkpoint_interval, &out.checkpoint_interval, NULL));
+  PetscCall(PetscOptionsString("-resume", "Continue the run whose -out directory this is from its checkpoint, with its options (those given here win)", NULL, resume, resume, sizeof(resume), NULL));
   PetscOptionsEnd();
   PetscCall(FNMakeDirectory(out.dir));
   PetscCall(FNNetworkFromOptions(PETSC_COMM_WORLD, &net));
+  out.net     = net;
+  out.net_out = net_out[0] ? net_out : NULL;
   PetscCall(FNEnergyCreate(net, &out.energy));
   PetscCall(FNRampCreate(out.energy, &ramp));
   PetscCall(PetscMalloc1(out.n_observe + out.n_snapshot + 1, &stops));
@@ -159,8 +370,27 @@ PetscErrorCode FNCommandRamp(void)
     /* Every option has been read and listed: -help stops before the ramp. */
     completed = PETSC_TRUE;
     message   = "-help: options listed, no ramp run";
-  } else
+  } else {
+    if (resuming) PetscCall(LoadCheckpoint(&out, ramp));
+    PetscCall(PetscSNPrintf(path, sizeof(path), "%s/options.txt", out.dir));
+    PetscCall(FNFileWrite(path, WriteRunOptions, NULL));
+    PetscCall(FNRampSetResumePoint(ramp, ResumePoint, &out));
+    out.last_checkpoint = MPI_Wtime();
+    stop_signal         = 0;
+    on_stop.sa_handler  = NoteStopSignal;
+    on_stop.sa_flags    = SA_RESETHAND;
+    sigemptyset(&on_stop.sa_mask);
+    PetscCheck(!sigaction(SIGINT, &on_stop, &saved_int) && !sigaction(SIGTERM, &on_stop, &saved_term), PETSC_COMM_SELF, PETSC_ERR_SYS, "Cannot install the SIGINT/SIGTERM handler: %s", strerror(errno));
     PetscCall(FNRampRun(ramp, Monitor, &out, &completed, &message));
+    (void)sigaction(SIGINT, &saved_int, NULL);
+    (void)sigaction(SIGTERM, &saved_term, NULL);
+    PetscCall(PetscSNPrintf(path, sizeof(path), "%s/checkpoint.bin", out.dir));
+    if (completed) {
+      /* Nothing is left to resume. */
+      if (remove(path) && errno != ENOENT) PetscCall(PetscInfo(NULL, "Cannot remove %s: %s\n", path, strerror(errno)));
+    } else if (stop_signal)
+      PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%s: the checkpoint is %s; continue with: fibrilnet ramp -resume %s\n", stop_signal == SIGINT ? "SIGINT" : "SIGTERM", path, out.dir));
+  }
   if (out.fracture && !help) PetscCall(ReportFracture(ramp, &out));
   if (!help) {
     FNRampSummary s;
@@ -176,8 +406,7 @@ PetscErrorCode FNCommandRamp(void)
     /* The last equilibrium's positions, its broken elements left out. */
     const PetscReal *x;
     PetscCall(FNRampGetPositions(ramp, &x));
-    PetscCall(PetscArraycpy(net->x, x, 3 * net->n_nodes));
-    PetscCall(FNNetworkWrite(net, net_out));
+    PetscCall(WriteDeformedNetwork(net, x, net_out));
   }
   if (completed) PetscCall(PetscPrintf(PETSC_COMM_WORLD, "ramp completed: %s; %" PetscInt_FMT " equilibria in %s/curve.csv\n", message, out.n_rows, out.dir));
   PetscCall(PetscFree(out.rows));

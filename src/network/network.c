@@ -74,6 +74,33 @@ PetscErrorCode FNNetworkDestroy(FNNetwork *net)
   PetscFunctionReturn(0);
 }
 
+/* FNV-1a, 64 bits, over n bytes, continuing from hash. */
+static uint64_t HashBytes(uint64_t hash, const void *data, size_t n)
+{
+  const unsigned char *byte = (const unsigned char *)data;
+  for (size_t i = 0; i < n; i++) hash = (hash ^ byte[i]) * 1099511628211ULL;
+  return hash;
+}
+
+PetscErrorCode FNNetworkFingerprint(FNNetwork net, uint64_t *fingerprint)
+{
+  const PetscInt counts[5] = {net->n_nodes, net->n_fibrils, net->n_segments, net->n_links, net->n_bends};
+  uint64_t       h         = 14695981039346656037ULL;
+
+  PetscFunctionBeginUser;
+  h            = HashBytes(h, counts, sizeof(counts));
+  h            = HashBytes(h, net->box, sizeof(net->box));
+  h            = HashBytes(h, net->x, 3 * (size_t)net->n_nodes * sizeof(PetscReal));
+  h            = HashBytes(h, net->fibril, (size_t)net->n_nodes * sizeof(PetscInt));
+  h            = HashBytes(h, net->grip, (size_t)net->n_nodes * sizeof(PetscInt));
+  h            = HashBytes(h, net->segment, 2 * (size_t)net->n_segments * sizeof(PetscInt));
+  h            = HashBytes(h, net->segment_rest, (size_t)net->n_segments * sizeof(PetscReal));
+  h            = HashBytes(h, net->link_spring, 2 * FN_LINK_SPRINGS * (size_t)net->n_links * sizeof(PetscInt));
+  h            = HashBytes(h, net->link_rest, FN_LINK_SPRINGS * (size_t)net->n_links * sizeof(PetscReal));
+  *fingerprint = h;
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode FNNetworkGaugeLength(FNNetwork net, PetscReal *L0)
 {
   PetscReal top_of_fixed = PETSC_MIN_REAL, bottom_of_moving = PETSC_MAX_REAL;
@@ -150,8 +177,10 @@ static PetscErrorCode ReportDensityProfiles(FNNetwork net, PetscViewer viewer)
   for (PetscInt k = 0; k < 3; k++) {
     PetscCall(PetscArrayzero(count, bins));
     for (PetscInt n = 0; n < net->n_nodes; n++) {
-      PetscInt b = (PetscInt)PetscFloorReal(net->x[3 * n + k] / net->box[k] * bins);
-      count[PetscMin(PetscMax(b, 0), bins - 1)]++;
+      /* Clamped before the conversion: a node far outside the box (a network
+         file may hold one) would overflow the integer. */
+      const PetscReal t = PetscFloorReal(net->x[3 * n + k] / net->box[k] * bins);
+      count[t < 0 ? 0 : t >= bins ? bins - 1 : (PetscInt)t]++;
     }
     PetscCall(PetscViewerASCIIPrintf(viewer, "  %c:", axis_name[k]));
     for (PetscInt b = 0; b < bins; b++) PetscCall(PetscViewerASCIIPrintf(viewer, " %.2f", (double)(count[b] * bins) / (double)PetscMax(net->n_nodes, 1)));
@@ -176,8 +205,17 @@ PetscErrorCode FNNetworkReport(FNNetwork net, PetscViewer viewer)
   PetscCall(PetscViewerASCIIPrintf(viewer, "box %g x %g x %g um, fibrils %" PetscInt_FMT ", nodes %" PetscInt_FMT ", segments %" PetscInt_FMT ", bends %" PetscInt_FMT ", links %" PetscInt_FMT " (%" PetscInt_FMT " springs)\n", (double)net->box[0],
                                    (double)net->box[1], (double)net->box[2], net->n_fibrils, net->n_nodes, net->n_segments, net->n_bends, net->n_links, FN_LINK_SPRINGS * net->n_links));
   PetscCall(PetscViewerASCIIPrintf(viewer, "volume fraction %.4f (fibril diameter %g um)\n", (double)volume_fraction, (double)material.fibril_diameter));
-  if (grip_count[FN_GRIP_FIXED] && grip_count[FN_GRIP_MOVING]) PetscCall(FNNetworkGaugeLength(net, &L0));
-  PetscCall(PetscViewerASCIIPrintf(viewer, "grips: %" PetscInt_FMT " fixed nodes, %" PetscInt_FMT " moving nodes, gauge length L0 %g um\n", grip_count[FN_GRIP_FIXED], grip_count[FN_GRIP_MOVING], (double)L0));
+  /* Grips that overlap are reported, not an error: only a ramp needs L0 (and refuses them). */
+  if (grip_count[FN_GRIP_FIXED] && grip_count[FN_GRIP_MOVING]) {
+    PetscReal top_of_fixed = PETSC_MIN_REAL, bottom_of_moving = PETSC_MAX_REAL;
+    for (PetscInt n = 0; n < net->n_nodes; n++) {
+      if (net->grip[n] == FN_GRIP_FIXED) top_of_fixed = PetscMax(top_of_fixed, net->x[3 * n + 1]);
+      if (net->grip[n] == FN_GRIP_MOVING) bottom_of_moving = PetscMin(bottom_of_moving, net->x[3 * n + 1]);
+    }
+    if (bottom_of_moving > top_of_fixed) PetscCall(FNNetworkGaugeLength(net, &L0));
+  }
+  PetscCall(PetscViewerASCIIPrintf(viewer, "grips: %" PetscInt_FMT " fixed nodes, %" PetscInt_FMT " moving nodes, gauge length L0 %g um%s\n", grip_count[FN_GRIP_FIXED], grip_count[FN_GRIP_MOVING], (double)L0,
+                                   grip_count[FN_GRIP_FIXED] && grip_count[FN_GRIP_MOVING] && L0 == 0 ? " (the grips overlap: a ramp would refuse this network)" : ""));
   PetscCall(PetscViewerASCIIPrintf(viewer, "nodes in the cluster joining the grips: %.4f\n", (double)fraction));
   PetscCall(ReportDensityProfiles(net, viewer));
   PetscFunctionReturn(0);

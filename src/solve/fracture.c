@@ -250,10 +250,28 @@ PetscReal FNFractureAimBySlope(FNFracture f, PetscReal ratio, PetscReal slope, P
   return PetscMin(PetscMax(aim, smallest), largest);
 }
 
-static PetscErrorCode Record(FNFracture f, FNElementKind kind, PetscInt e, PetscReal element_strain, PetscReal threshold, PetscReal strain, PetscReal stress)
+/* Marks element e of kind broken in the network. */
+static void MarkBroken(FNFracture f, FNElementKind kind, PetscInt e)
 {
   const FNNetwork net = f->net;
 
+  if (kind == FN_KIND_LINK) {
+    net->link_broken[e] = PETSC_TRUE;
+    f->broken_links++;
+    return;
+  }
+  net->segment_broken[e] = PETSC_TRUE;
+  f->broken_segments++;
+  /* The bending terms at both ends used the segment. */
+  for (PetscInt side = 0; side < 2; side++) {
+    const PetscInt node = net->segment[2 * e + side], b = f->bend_at_node[node];
+    f->broken_at_node[node]++;
+    if (b >= 0) net->bend_broken[b] = PETSC_TRUE;
+  }
+}
+
+static PetscErrorCode Record(FNFracture f, FNElementKind kind, PetscInt e, PetscReal element_strain, PetscReal threshold, PetscReal strain, PetscReal stress)
+{
   PetscFunctionBeginUser;
   if (f->n_breaks == f->max_breaks) {
     Break *grown;
@@ -264,19 +282,7 @@ static PetscErrorCode Record(FNFracture f, FNElementKind kind, PetscInt e, Petsc
     f->breaks = grown;
   }
   f->breaks[f->n_breaks++] = (Break){kind, e, f->n_avalanches, element_strain, threshold, strain, stress};
-  if (kind == FN_KIND_LINK) {
-    net->link_broken[e] = PETSC_TRUE;
-    f->broken_links++;
-  } else {
-    net->segment_broken[e] = PETSC_TRUE;
-    f->broken_segments++;
-    /* The bending terms at both ends used the segment. */
-    for (PetscInt side = 0; side < 2; side++) {
-      const PetscInt node = net->segment[2 * e + side], b = f->bend_at_node[node];
-      f->broken_at_node[node]++;
-      if (b >= 0) net->bend_broken[b] = PETSC_TRUE;
-    }
-  }
+  MarkBroken(f, kind, e);
   PetscFunctionReturn(0);
 }
 
@@ -447,5 +453,75 @@ PetscErrorCode FNFractureWrite(FNFracture f, const char dir[])
   PetscCall(FNFileWrite(path, WriteBreaks, f));
   PetscCall(PetscSNPrintf(path, sizeof(path), "%s/avalanches.csv", dir));
   PetscCall(FNFileWrite(path, WriteAvalanches, f));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNFractureSave(FNFracture f, FILE *file)
+{
+  const PetscInt present[2] = {f->link_threshold != NULL, f->segment_threshold != NULL};
+
+  PetscFunctionBeginUser;
+  PetscCall(FNRecordWrite(file, "thresholds", sizeof(PetscInt), 2, present));
+  if (present[0]) PetscCall(FNRecordWrite(file, "link_threshold", sizeof(PetscReal), f->net->n_links, f->link_threshold));
+  if (present[1]) PetscCall(FNRecordWrite(file, "segment_thresh", sizeof(PetscReal), f->net->n_segments, f->segment_threshold));
+  PetscCall(FNRecordWrite(file, "breaks", sizeof(Break), f->n_breaks, f->breaks));
+  PetscCall(FNRecordWrite(file, "avalanches", sizeof(Avalanche), f->n_avalanches, f->avalanches));
+  PetscFunctionReturn(0);
+}
+
+/* The saved thresholds must be those the options drew again: a resumed run
+   with other -break_* options or -seed would otherwise go on under
+   thresholds its options do not describe. */
+static PetscErrorCode LoadThresholds(FILE *file, const char path[], const char tag[], PetscInt n, const PetscReal drawn[])
+{
+  PetscReal *saved;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMalloc1(PetscMax(n, 1), &saved));
+  PetscCall(FNRecordRead(file, path, tag, sizeof(PetscReal), n, saved));
+  for (PetscInt i = 0; i < n; i++)
+    if (saved[i] != drawn[i]) {
+      const PetscReal s = saved[i], d = drawn[i];
+      PetscCall(PetscFree(saved));
+      SETERRQ(PETSC_COMM_SELF, PETSC_ERR_ARG_INCOMP, "%s: the run's threshold %" PetscInt_FMT " (%s) is %g, these options draw %g: resume with the run's -break_* options and -seed", path, i, tag, (double)s, (double)d);
+    }
+  PetscCall(PetscFree(saved));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNFractureLoad(FNFracture f, FILE *file, const char path[])
+{
+  const FNNetwork net = f->net;
+  PetscInt        present[2], n_breaks, n_avalanches;
+  Break          *breaks;
+  Avalanche      *avalanches;
+
+  PetscFunctionBeginUser;
+  PetscCheck(f->n_breaks == 0, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONGSTATE, "A fracture is loaded only before anything broke");
+  PetscCall(FNRecordRead(file, path, "thresholds", sizeof(PetscInt), 2, present));
+  PetscCheck((present[0] != 0) == (f->link_threshold != NULL) && (present[1] != 0) == (f->segment_threshold != NULL), PETSC_COMM_SELF, PETSC_ERR_ARG_INCOMP,
+             "%s: the checkpoint breaks %s%s%s, these options break %s%s%s (resume with the run's -break_* options)", path, present[0] ? "links" : "", present[0] && present[1] ? " and " : "", present[1] ? "segments" : "",
+             f->link_threshold ? "links" : "", f->link_threshold && f->segment_threshold ? " and " : "", f->segment_threshold ? "segments" : "");
+  if (present[0]) PetscCall(LoadThresholds(file, path, "link_threshold", net->n_links, f->link_threshold));
+  if (present[1]) PetscCall(LoadThresholds(file, path, "segment_thresh", net->n_segments, f->segment_threshold));
+  PetscCall(FNRecordReadAlloc(file, path, "breaks", sizeof(Break), net->n_links + net->n_segments, &n_breaks, &breaks));
+  PetscCall(FNRecordReadAlloc(file, path, "avalanches", sizeof(Avalanche), n_breaks, &n_avalanches, &avalanches));
+  /* Every break names an intact element of this network and an avalanche
+     at most one past the recorded ones (the one under way). */
+  for (PetscInt i = 0; i < n_breaks; i++) {
+    const Break   *b = &breaks[i];
+    const PetscInt n = b->kind == FN_KIND_LINK ? net->n_links : net->n_segments;
+    PetscCheck((b->kind == FN_KIND_LINK || b->kind == FN_KIND_SEGMENT) && b->element >= 0 && b->element < n && b->avalanche >= 0 && b->avalanche <= n_avalanches, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED,
+               "%s: break %" PetscInt_FMT " names no element of this network", path, i);
+    PetscCheck(!(b->kind == FN_KIND_LINK ? net->link_broken : net->segment_broken)[b->element], PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s: break %" PetscInt_FMT " breaks %s %" PetscInt_FMT " a second time", path, i, kind_name[b->kind],
+               b->element);
+    MarkBroken(f, b->kind, b->element);
+  }
+  PetscCall(PetscFree(f->breaks));
+  PetscCall(PetscFree(f->avalanches));
+  f->breaks   = breaks;
+  f->n_breaks = f->max_breaks = n_breaks;
+  f->avalanches               = avalanches;
+  f->n_avalanches = f->max_avalanches = n_avalanches;
   PetscFunctionReturn(0);
 }

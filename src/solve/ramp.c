@@ -12,6 +12,16 @@
 typedef enum { FN_PREDICTOR_SECANT, FN_PREDICTOR_TANGENT } FNRampPredictor;
 static const char *const predictors[] = {"secant", "tangent", "FNRampPredictor", "FN_PREDICTOR_", NULL};
 
+/* Where the ramp is along its path. */
+typedef struct {
+  PetscReal strain, step, previous_step; /* the last equilibrium's strain, the next increment, the last one */
+  PetscBool have_previous;               /* a secant predictor exists */
+  PetscBool locating;                    /* increments are aimed at a break */
+  PetscReal nominal_step;                /* the step before locating began */
+  PetscReal ratio;                       /* critical ratio at the last equilibrium */
+  PetscReal travelled, path_length;
+} Walk;
+
 struct _p_FNRamp {
   FNEnergy   energy;
   FNNetwork  net;
@@ -37,10 +47,17 @@ struct _p_FNRamp {
   PetscReal    *stops;                    /* strains the ramp must land on, sorted */
   PetscReal     path_strain, path_target; /* the increment the break-location path spans */
 
-  FNFracture    fracture; /* NULL when breaking is off */
-  FNRampSummary summary;
-  FNRampRow     last_row; /* the previous equilibrium, for the work */
-  char          why[512]; /* the run's message when it did not simply reach the end */
+  FNFracture        fracture; /* NULL when breaking is off */
+  Walk              walk;
+  PetscInt          path_index;            /* the leg of the path under way */
+  PetscLogDouble    t_start;               /* when the run started (a resumed one: as if it had run on) */
+  PetscBool         resumed;               /* the state was loaded from a checkpoint */
+  PetscInt          factorizations_before; /* done by the run before it was resumed */
+  FNRampResumePoint resume_point;
+  void             *resume_point_ctx;
+  FNRampSummary     summary;
+  FNRampRow         last_row; /* the previous equilibrium, for the work */
+  char              why[512]; /* the run's message when it did not simply reach the end */
 };
 
 static PetscErrorCode SetPrescribed(FNRamp ramp, PetscReal strain)
@@ -172,7 +189,7 @@ PetscErrorCode FNRampDestroy(FNRamp *ramp)
 }
 
 /* The equilibrium at the current strain as a curve row. */
-static PetscErrorCode MakeRow(FNRamp ramp, const FNEquilibriumOutcome *solve, PetscLogDouble t_start, FNRampRow *row)
+static PetscErrorCode MakeRow(FNRamp ramp, const FNEquilibriumOutcome *solve, FNRampRow *row)
 {
   FNEnergy  energy = ramp->energy;
   PetscReal force  = 0;
@@ -193,8 +210,9 @@ static PetscErrorCode MakeRow(FNRamp ramp, const FNEquilibriumOutcome *solve, Pe
     row->relative_gradient = ramp->g0 > 0 ? solve->gradient_norm / ramp->g0 : 0;
     row->lowest_curvature  = solve->lowest_curvature;
   }
-  row->seconds = MPI_Wtime() - t_start;
+  row->seconds = MPI_Wtime() - ramp->t_start;
   PetscCall(FNEquilibriumGetStats(ramp->eq, &row->factorizations, NULL, NULL, NULL));
+  row->factorizations += ramp->factorizations_before;
   if (ramp->fracture) PetscCall(FNFractureGetCounts(ramp->fracture, &row->broken_links, &row->broken_segments));
   PetscFunctionReturn(0);
 }
@@ -324,10 +342,10 @@ static PetscErrorCode UpdateSummary(FNRamp ramp, const FNRampRow *row, PetscBool
 }
 
 /* An accepted equilibrium: its row, the summary, the monitor. */
-static PetscErrorCode Accept(FNRamp ramp, const FNEquilibriumOutcome *solve, PetscLogDouble t_start, PetscReal progress, FNRampMonitor monitor, void *ctx, FNRampRow *row, const char **failure)
+static PetscErrorCode Accept(FNRamp ramp, const FNEquilibriumOutcome *solve, PetscReal progress, FNRampMonitor monitor, void *ctx, FNRampRow *row, const char **failure)
 {
   PetscFunctionBeginUser;
-  PetscCall(MakeRow(ramp, solve, t_start, row));
+  PetscCall(MakeRow(ramp, solve, row));
   row->progress = progress;
   PetscCall(UpdateSummary(ramp, row, PETSC_FALSE, failure));
   PetscCall(monitor(ramp, row, ramp->x, ctx));
@@ -339,7 +357,7 @@ static PetscErrorCode Accept(FNRamp ramp, const FNEquilibriumOutcome *solve, Pet
    *ratio is the critical ratio of the equilibrium it starts from, and of the
    one it ends at. *failure is set when the sample failed; *stopped when a
    re-solve did not converge (message in ramp->why). */
-static PetscErrorCode Avalanche(FNRamp ramp, FNRampRow *row, FNRampMonitor monitor, void *ctx, PetscLogDouble t_start, PetscReal *ratio, const char **failure, PetscBool *stopped)
+static PetscErrorCode Avalanche(FNRamp ramp, FNRampRow *row, FNRampMonitor monitor, void *ctx, PetscReal *ratio, const char **failure, PetscBool *stopped)
 {
   const PetscReal stress_before = row->stress;
   PetscInt        total = 0, batch = PETSC_MAX_INT;
@@ -390,7 +408,7 @@ static PetscErrorCode Avalanche(FNRamp ramp, FNRampRow *row, FNRampMonitor monit
       break;
     }
     total += n;
-    PetscCall(Accept(ramp, &solve, t_start, 0, monitor, ctx, row, failure)); /* progress 0: a re-solve, not a step along the path */
+    PetscCall(Accept(ramp, &solve, 0, monitor, ctx, row, failure)); /* progress 0: a re-solve, not a step along the path */
     PetscCall(FNFractureCriticalRatio(ramp->fracture, ramp->x, ratio, NULL, NULL));
   }
   if (total) {
@@ -416,23 +434,13 @@ static PetscErrorCode PredictedState(void *ctx, PetscReal s, const PetscReal **x
   PetscFunctionReturn(0);
 }
 
-/* Where the ramp is along its path. */
-typedef struct {
-  PetscReal strain, step, previous_step; /* the last equilibrium's strain, the next increment, the last one */
-  PetscBool have_previous;               /* a secant predictor exists */
-  PetscBool locating;                    /* increments are aimed at a break */
-  PetscReal nominal_step;                /* the step before locating began */
-  PetscReal ratio;                       /* critical ratio at the last equilibrium */
-  PetscReal travelled, path_length;
-} Walk;
-
 typedef enum { INCREMENT_ACCEPTED, INCREMENT_RETRY, INCREMENT_STOP } IncrementResult;
 
 /* One increment toward goal: predict, aim at the first break, solve; a
    solve that overshot a break or failed leaves the ramp where it was with a
    shorter step (INCREMENT_RETRY), or ends it (INCREMENT_STOP, message in
    ramp->why); an accepted one is recorded and its avalanche run. */
-static PetscErrorCode Increment(FNRamp ramp, Walk *w, PetscReal goal, PetscLogDouble t_start, FNRampMonitor monitor, void *ctx, const char **failure, IncrementResult *result)
+static PetscErrorCode Increment(FNRamp ramp, Walk *w, PetscReal goal, FNRampMonitor monitor, void *ctx, const char **failure, IncrementResult *result)
 {
   PetscReal            target = NextTarget(ramp, w->strain, goal, w->step), new_ratio = 0, locate_rtol = 0;
   FNEquilibriumOutcome solve;
@@ -498,7 +506,7 @@ static PetscErrorCode Increment(FNRamp ramp, Walk *w, PetscReal goal, PetscLogDo
     w->previous_step = target - w->strain;
     w->have_previous = PETSC_TRUE;
     w->strain        = target;
-    PetscCall(Accept(ramp, &solve, t_start, w->travelled / w->path_length, monitor, ctx, &row, failure));
+    PetscCall(Accept(ramp, &solve, w->travelled / w->path_length, monitor, ctx, &row, failure));
     /* Easy increments grow the next; below the nominal increment (cut after
        a failure) any converged one does, back toward it: otherwise one hard
        spot leaves the rest of the ramp at its tiny steps. */
@@ -508,7 +516,7 @@ static PetscErrorCode Increment(FNRamp ramp, Walk *w, PetscReal goal, PetscLogDo
          unit strain: u_previous moves with the avalanche's relaxation, so
          the crack's opening is not extrapolated. */
       PetscCall(VecAXPY(ramp->u_previous, -1, ramp->u));
-      PetscCall(Avalanche(ramp, &row, monitor, ctx, t_start, &new_ratio, failure, &stopped));
+      PetscCall(Avalanche(ramp, &row, monitor, ctx, &new_ratio, failure, &stopped));
       if (stopped) {
         *result = INCREMENT_STOP;
         PetscFunctionReturn(0);
@@ -526,38 +534,160 @@ static PetscErrorCode Increment(FNRamp ramp, Walk *w, PetscReal goal, PetscLogDo
 
 PetscErrorCode FNRampRun(FNRamp ramp, FNRampMonitor monitor, void *ctx, PetscBool *completed, const char **message)
 {
-  const PetscLogDouble t_start = MPI_Wtime();
-  Walk                 w       = {0};
-  const char          *failure = NULL;
-  FNRampRow            row;
-  IncrementResult      result = INCREMENT_ACCEPTED;
+  Walk           *w           = &ramp->walk;
+  const char     *failure     = NULL;
+  IncrementResult result      = INCREMENT_ACCEPTED;
+  PetscBool       interrupted = PETSC_FALSE;
 
   PetscFunctionBeginUser;
   *completed = PETSC_TRUE;
   *message   = "reached the end of the strain path";
-  w.step     = ramp->strain_step;
-  for (PetscInt i = 0; i < ramp->n_path; i++) w.path_length += PetscAbsReal(ramp->path[i] - (i ? ramp->path[i - 1] : 0));
-  PetscCall(PetscMemzero(&ramp->summary, sizeof(ramp->summary)));
-  ramp->summary.lowest_curvature = PETSC_MAX_REAL;
-  PetscCall(SetPrescribed(ramp, 0));
-  PetscCall(FNEquilibriumGather(ramp->eq, ramp->x, ramp->u));
-  ramp->g0 = ramp->nominal_g0 = 0;
-  PetscCall(MakeRow(ramp, NULL, t_start, &row));
-  PetscCall(UpdateSummary(ramp, &row, PETSC_TRUE, &failure));
-  PetscCall(monitor(ramp, &row, ramp->x, ctx));
-  for (PetscInt i = 0; i < ramp->n_path && result != INCREMENT_STOP && !failure; i++) {
-    const PetscReal goal = ramp->path[i];
-    while (PetscAbsReal(goal - w.strain) > 1e-12 * PetscMax(1, PetscAbsReal(goal)) && result != INCREMENT_STOP && !failure) PetscCall(Increment(ramp, &w, goal, t_start, monitor, ctx, &failure, &result));
+  if (!ramp->resumed) {
+    FNRampRow row;
+    PetscCall(PetscMemzero(w, sizeof(*w)));
+    w->step = ramp->strain_step;
+    for (PetscInt i = 0; i < ramp->n_path; i++) w->path_length += PetscAbsReal(ramp->path[i] - (i ? ramp->path[i - 1] : 0));
+    ramp->path_index = 0;
+    ramp->t_start    = MPI_Wtime();
+    PetscCall(PetscMemzero(&ramp->summary, sizeof(ramp->summary)));
+    ramp->summary.lowest_curvature = PETSC_MAX_REAL;
+    PetscCall(SetPrescribed(ramp, 0));
+    PetscCall(FNEquilibriumGather(ramp->eq, ramp->x, ramp->u));
+    ramp->g0 = ramp->nominal_g0 = 0;
+    PetscCall(MakeRow(ramp, NULL, &row));
+    PetscCall(UpdateSummary(ramp, &row, PETSC_TRUE, &failure));
+    PetscCall(monitor(ramp, &row, ramp->x, ctx));
+  }
+  while (ramp->path_index < ramp->n_path && result != INCREMENT_STOP && !failure && !interrupted) {
+    const PetscReal goal = ramp->path[ramp->path_index];
+    if (PetscAbsReal(goal - w->strain) <= 1e-12 * PetscMax(1, PetscAbsReal(goal))) {
+      ramp->path_index++;
+      continue;
+    }
+    PetscCall(Increment(ramp, w, goal, monitor, ctx, &failure, &result));
+    if (result == INCREMENT_ACCEPTED && !failure && ramp->resume_point) PetscCall(ramp->resume_point(ramp, ramp->resume_point_ctx, &interrupted));
   }
   if (result == INCREMENT_STOP) {
     *completed = PETSC_FALSE;
     *message   = ramp->why;
   }
+  if (interrupted) {
+    PetscCall(PetscSNPrintf(ramp->why, sizeof(ramp->why), "interrupted at strain %g", (double)w->strain));
+    *completed = PETSC_FALSE;
+    *message   = ramp->why;
+  }
   if (failure) {
-    PetscCall(PetscSNPrintf(ramp->why, sizeof(ramp->why), "the sample failed at strain %g: %s", (double)w.strain, failure));
+    PetscCall(PetscSNPrintf(ramp->why, sizeof(ramp->why), "the sample failed at strain %g: %s", (double)w->strain, failure));
     *message = ramp->why;
   }
   if (ramp->summary.lowest_curvature == PETSC_MAX_REAL) ramp->summary.lowest_curvature = 0;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNRampSetResumePoint(FNRamp ramp, FNRampResumePoint resume_point, void *ctx)
+{
+  PetscFunctionBeginUser;
+  ramp->resume_point     = resume_point;
+  ramp->resume_point_ctx = ctx;
+  PetscFunctionReturn(0);
+}
+
+/* What a checkpoint holds of the ramp besides its vectors and fracture. */
+typedef struct {
+  Walk          walk;
+  PetscInt      path_index, factorizations;
+  PetscReal     strain, g0, nominal_g0, seconds;
+  PetscBool     have_tangent, fracture;
+  FNRampSummary summary;
+  FNRampRow     last_row;
+} SavedRamp;
+
+static PetscErrorCode SaveVector(FILE *f, const char tag[], Vec v)
+{
+  const PetscScalar *a;
+  PetscInt           n;
+
+  PetscFunctionBeginUser;
+  PetscCall(VecGetLocalSize(v, &n));
+  PetscCall(VecGetArrayRead(v, &a));
+  PetscCall(FNRecordWrite(f, tag, sizeof(PetscScalar), n, a));
+  PetscCall(VecRestoreArrayRead(v, &a));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode LoadVector(FILE *f, const char path[], const char tag[], Vec v)
+{
+  PetscScalar *a;
+  PetscInt     n;
+
+  PetscFunctionBeginUser;
+  PetscCall(VecGetLocalSize(v, &n));
+  PetscCall(VecGetArray(v, &a));
+  PetscCall(FNRecordRead(f, path, tag, sizeof(PetscScalar), n, a));
+  for (PetscInt i = 0; i < n; i++) PetscCheck(!PetscIsInfOrNanScalar(a[i]), PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s: section \"%s\" holds %g at entry %" PetscInt_FMT, path, tag, (double)PetscRealPart(a[i]), i);
+  PetscCall(VecRestoreArray(v, &a));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNRampSave(FNRamp ramp, FILE *f)
+{
+  SavedRamp s;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMemzero(&s, sizeof(s)));
+  s.walk       = ramp->walk;
+  s.path_index = ramp->path_index;
+  PetscCall(FNEquilibriumGetStats(ramp->eq, &s.factorizations, NULL, NULL, NULL));
+  s.factorizations += ramp->factorizations_before;
+  s.strain       = ramp->strain;
+  s.g0           = ramp->g0;
+  s.nominal_g0   = ramp->nominal_g0;
+  s.seconds      = MPI_Wtime() - ramp->t_start;
+  s.have_tangent = ramp->have_tangent;
+  s.fracture     = (PetscBool)(ramp->fracture != NULL);
+  s.summary      = ramp->summary;
+  s.last_row     = ramp->last_row;
+  PetscCall(FNRecordWrite(f, "ramp", sizeof(s), 1, &s));
+  PetscCall(SaveVector(f, "u", ramp->u));
+  PetscCall(SaveVector(f, "u_previous", ramp->u_previous));
+  PetscCall(SaveVector(f, "tangent", ramp->tangent));
+  if (ramp->fracture) PetscCall(FNFractureSave(ramp->fracture, f));
+  /* The factor is not saved: the next solve factors afresh, here as in a
+     run resumed from this state, so the two go on alike. */
+  PetscCall(FNEquilibriumRequestRefactor(ramp->eq));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNRampLoad(FNRamp ramp, FILE *f, const char path[])
+{
+  SavedRamp s;
+
+  PetscFunctionBeginUser;
+  PetscCall(FNRecordRead(f, path, "ramp", sizeof(s), 1, &s));
+  PetscCheck(s.path_index >= 0 && s.path_index <= ramp->n_path, PETSC_COMM_SELF, PETSC_ERR_ARG_INCOMP, "%s: the run was on leg %" PetscInt_FMT " of its strain path, these options have %" PetscInt_FMT " (resume with the run's -strain_path)", path,
+             s.path_index + 1, ramp->n_path);
+  PetscCheck(!PetscIsInfOrNanReal(s.strain) && PetscAbsReal(s.strain) < 1 && s.walk.step > 0 && s.walk.path_length > 0 && s.seconds >= 0, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s: the ramp's state is damaged (strain %g, increment %g)", path,
+             (double)s.strain, (double)s.walk.step);
+  PetscCheck(s.fracture == (PetscBool)(ramp->fracture != NULL), PETSC_COMM_SELF, PETSC_ERR_ARG_INCOMP, "%s: the run had breaking %s, these options turn it %s (resume with the run's -break_* options)", path, s.fracture ? "on" : "off",
+             ramp->fracture ? "on" : "off");
+  PetscCall(LoadVector(f, path, "u", ramp->u));
+  PetscCall(LoadVector(f, path, "u_previous", ramp->u_previous));
+  PetscCall(LoadVector(f, path, "tangent", ramp->tangent));
+  if (ramp->fracture) PetscCall(FNFractureLoad(ramp->fracture, f, path));
+  ramp->walk             = s.walk;
+  ramp->walk.path_length = 0; /* of this run's path, which may have been extended */
+  for (PetscInt i = 0; i < ramp->n_path; i++) ramp->walk.path_length += PetscAbsReal(ramp->path[i] - (i ? ramp->path[i - 1] : 0));
+  ramp->path_index            = s.path_index;
+  ramp->factorizations_before = s.factorizations;
+  ramp->g0                    = s.g0;
+  ramp->nominal_g0            = s.nominal_g0;
+  ramp->t_start               = MPI_Wtime() - s.seconds;
+  ramp->have_tangent          = s.have_tangent;
+  ramp->summary               = s.summary;
+  ramp->last_row              = s.last_row;
+  PetscCall(SetPrescribed(ramp, s.strain));
+  PetscCall(FNEquilibriumScatter(ramp->eq, ramp->u));
+  ramp->resumed = PETSC_TRUE;
   PetscFunctionReturn(0);
 }
 

@@ -24,6 +24,14 @@ for f in angles_0.0100.csv fibril_energy_0.0100.csv link_energy_0.0100.csv snaps
 done
 nodes=$(awk '/^nodes/ {print $2}' "$tmp/net.txt")
 if grep -q "^POINTS $nodes " "$tmp/out/snapshot_0.0200.vtk"; then echo "ok ramp_snapshot_has_every_node"; else echo "not ok ramp_snapshot_has_every_node: $(grep POINTS "$tmp/out/snapshot_0.0200.vtk")"; fi
+# -net_out: the deformed network at the end and at each snapshot strain; a
+# ramp started from the end's file holds the grips where the first ended, so
+# its first row carries the first ramp's last stress.
+if "$bin" ramp -net "$tmp/net.txt" -out "$tmp/deformed" -strain_max 0.02 -snapshot_strains 0.01 -net_out "$tmp/deformed.txt" > /dev/null 2>&1 &&
+  [ -s "$tmp/deformed/snapshot_0.0100.net" ] && "$bin" ramp -net "$tmp/deformed.txt" -out "$tmp/again" -strain_max 0.005 > /dev/null 2>&1; then
+  last=$(tail -1 "$tmp/deformed/curve.csv" | cut -d, -f2) first=$(sed -n 2p "$tmp/again/curve.csv" | cut -d, -f2)
+  if awk -v a="$last" -v b="$first" 'BEGIN { d = a - b; if (d < 0) d = -d; exit !(d <= 1e-5 * a) }'; then echo "ok ramp_net_out_continues_at_the_last_stress"; else echo "not ok ramp_net_out_continues_at_the_last_stress: ended at $last MPa, restarted at $first"; fi
+else echo "not ok ramp_net_out_continues_at_the_last_stress: the runs or the snapshot network file failed"; fi
 # An unreachable -ramp_rtol: Newton stalls at round-off. Within
 # -ramp_stall_rtol that is an equilibrium, counted in a note; with 0 the ramp
 # stops with a message.
