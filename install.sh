@@ -4,6 +4,9 @@
 # BLAS makes CHOLMOD many times slower), gnuplot for plots, LAMMPS for
 # comparisons, python3 for the independent reference in the tests, clang-format
 # for the format check in CI.
+# make fuzz (tests/fuzz/, optional, not needed by make test) needs clang and
+# libFuzzer besides: apt-get install clang libclang-rt-14-dev (Debian 12);
+# without them make fuzz says so and stops.
 set -eu
 packages="make gcc clang-format pkg-config petsc-dev slepc-dev libsuitesparse-dev libmetis-dev libblas-dev liblapack-dev libopenblas0-pthread gnuplot-nox lammps python3 bc"
 missing=""

@@ -2,6 +2,7 @@
    Umbrella header; one header per module beside it in include/fibrilnet/. */
 #pragma once
 #include <petsc.h>
+#include "fibrilnet/material.h"
 #include "fibrilnet/network.h"
 #include "fibrilnet/cells.h"
 #include "fibrilnet/terms.h"

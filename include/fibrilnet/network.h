@@ -2,6 +2,7 @@
    Units: µm for lengths everywhere (doc/model.md). */
 #pragma once
 #include <petsc.h>
+#include "fibrilnet/material.h"
 
 /* Grip membership of a node. */
 typedef enum { FN_GRIP_FREE = 0, FN_GRIP_FIXED = 1, FN_GRIP_MOVING = 2 } FNGrip;
@@ -11,7 +12,8 @@ typedef enum { FN_GRIP_FREE = 0, FN_GRIP_FIXED = 1, FN_GRIP_MOVING = 2 } FNGrip;
 #define FN_LINK_SPRINGS 4
 
 typedef struct {
-  PetscReal  box[3]; /* Lx, Ly, Lz; loading along y */
+  FNMaterial material; /* read from options by FNNetworkCreate */
+  PetscReal  box[3];   /* Lx, Ly, Lz; loading along y */
   PetscInt   n_nodes;
   PetscReal *x;      /* 3 per node: current positions */
   PetscInt  *fibril; /* fibril index of each node */
@@ -52,6 +54,9 @@ PetscErrorCode FNNetworkGaugeLength(FNNetwork net, PetscReal *L0);
 /* Fraction of nodes in the connected cluster (segments and link springs) that
    joins the fixed grip to the moving grip; 0 when none does. */
 PetscErrorCode FNNetworkSpanningFraction(FNNetwork net, PetscReal *fraction);
+/* Separation d = x_q - x_p and its length; errors out on coincident nodes,
+   whose direction (and so force) is undefined. */
+PetscErrorCode FNSeparation(const PetscReal *x, PetscInt p, PetscInt q, PetscReal d[3], PetscReal *r);
 /* A 64-bit hash of the network as built (counts, positions, grips,
    topology, rest lengths; not what broke): a checkpoint is resumed only
    into the network it was written for. */

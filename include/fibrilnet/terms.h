@@ -93,47 +93,6 @@ PetscErrorCode FNTermCreate_Bend(FNTerm term);
 PetscErrorCode FNTermCreate_Repulsion(FNTerm term);
 PetscErrorCode FNTermCreate_Link(FNTerm term);
 
-/* Material parameters shared by generation and terms, from options. */
-typedef struct {
-  PetscReal fibril_modulus;  /* E, MPa */
-  PetscReal fibril_diameter; /* d, µm */
-  PetscReal segment_length;  /* a, µm */
-} FNFibrilMaterial;
-PetscErrorCode FNFibrilMaterialFromOptions(FNFibrilMaterial *m);
-
-/* k_f = π E d²/(4a) (N/m) and K = 3π E d⁴/(64a) (pJ), unless given directly. */
-typedef struct {
-  PetscReal k_stretch, k_bend;
-} FNFibrilStiffness;
-PetscErrorCode FNFibrilStiffnessFromOptions(FNFibrilStiffness *s);
-
-/* Link springs: linear (k1), or bilinear: k1 up to strain ε₁, k2 above, force continuous. */
-typedef enum { FN_LINK_LINEAR, FN_LINK_BILINEAR } FNLinkLaw;
-extern const char *const FNLinkLaws[];
-typedef struct {
-  FNLinkLaw law;
-  PetscReal k1, k2, strain1;
-} FNLinkParameters;
-PetscErrorCode FNLinkParametersFromOptions(FNLinkParameters *p);
-/* φ(r), φ'(r), φ''(r) of one link spring of rest length b. */
-void FNLinkPotential(const FNLinkParameters *p, PetscReal b, PetscReal r, PetscReal *phi, PetscReal *dphi, PetscReal *d2phi);
-
-/* wca: cut at 2^(1/6)σ and shifted (energy and force continuous); cut: the
-   paper's, at σ unshifted (the force jumps); wca_c2: WCA less
-   ½φ''(r_c)(r − r_c)², so its curvature too is continuous at the cut-off. */
-typedef enum { FN_REPULSION_WCA, FN_REPULSION_CUT, FN_REPULSION_WCA_C2 } FNRepulsionForm;
-extern const char *const FNRepulsionForms[];
-typedef struct {
-  FNRepulsionForm form;
-  PetscReal       epsilon; /* pJ */
-  PetscReal       sigma;   /* µm */
-} FNRepulsionParameters;
-PetscErrorCode FNRepulsionParametersFromOptions(FNRepulsionParameters *p);
-/* Distance beyond which the repulsion vanishes: 2^(1/6)σ (WCA) or σ (cut). */
-PetscReal FNRepulsionRange(const FNRepulsionParameters *p);
-/* φ(r), φ'(r), φ''(r) of the repulsion for r below its range. */
-void FNRepulsionPotential(const FNRepulsionParameters *p, PetscReal r, PetscReal *phi, PetscReal *dphi, PetscReal *d2phi);
-
 /* Kernels shared by all central pair interactions φ(|x_q - x_p|). */
 static inline void FNPairAddGradient(const PetscReal d[3], PetscReal r, PetscReal dphi, PetscReal *g, PetscInt p, PetscInt q)
 {
@@ -188,10 +147,6 @@ static inline void FNHessianAddElement(const FNHessianTarget *t, PetscInt e, con
 /* Replaces the symmetric m x m row-major matrix by its positive semidefinite
    part (negative eigenvalues set to zero). */
 PetscErrorCode FNProjectPositiveSemidefinite(PetscInt m, PetscReal *local);
-
-/* Separation d = x_q - x_p and its length; errors out on coincident nodes,
-   whose direction (and so force) is undefined. */
-PetscErrorCode FNSeparation(const PetscReal *x, PetscInt p, PetscInt q, PetscReal d[3], PetscReal *r);
 
 /* Terms made of central pair interactions (stretch, link, repulsion) share one
    implementation: their data starts with an FNPairTerm giving φ(r) per element

@@ -24,6 +24,9 @@ PetscErrorCode FNOptionsCheckListLength(const char name[], PetscInt max, const c
    option name holds is empty or not a number (PETSc's own message names only
    the value). Call it before PetscOptionsRealArray. */
 PetscErrorCode FNOptionsCheckRealList(const char name[]);
+/* message, with the option that holds the value it quotes put in front when it
+   is one of PETSc's conversion errors ("Input string abc has no numeric value"). */
+void FNOptionsNameInMessage(const char message[], char out[], size_t size);
 
 /* Tagged binary records (a checkpoint's sections): a tag of up to 15
    characters, the element size and count, then the elements as bytes. Files

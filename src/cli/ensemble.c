@@ -131,24 +131,36 @@ static PetscErrorCode PrepareSample(const Variation *v, PetscInt seed0, PetscInt
 
 /* One sample: generate (or read -net) and ramp to failure; r and curve are
    the caller's, so what was reached survives an error. */
-static PetscErrorCode RunSample(SampleResult *r, SampleCurve *curve)
+static PetscErrorCode RunSampleSteps(SampleResult *r, SampleCurve *curve, FNNetwork *net, FNEnergy *energy, FNRamp *ramp)
 {
-  FNNetwork   net;
-  FNEnergy    energy;
-  FNRamp      ramp;
   const char *message;
 
   PetscFunctionBeginUser;
-  PetscCall(FNNetworkFromOptions(PETSC_COMM_SELF, &net));
-  PetscCall(FNEnergyCreate(net, &energy));
-  PetscCall(FNRampCreate(energy, &ramp));
-  PetscCall(FNRampRun(ramp, KeepRow, curve, &r->completed, &message));
-  PetscCall(FNRampGetSummary(ramp, &r->summary));
+  PetscCall(FNNetworkFromOptions(PETSC_COMM_SELF, net));
+  PetscCall(FNEnergyCreate(*net, energy));
+  PetscCall(FNRampCreate(*energy, ramp));
+  PetscCall(FNRampRun(*ramp, KeepRow, curve, &r->completed, &message));
+  PetscCall(FNRampGetSummary(*ramp, &r->summary));
   PetscCall(PetscStrncpy(r->status, message, sizeof(r->status)));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode RunSample(SampleResult *r, SampleCurve *curve)
+{
+  FNNetwork      net    = NULL;
+  FNEnergy       energy = NULL;
+  FNRamp         ramp   = NULL;
+  PetscErrorCode ierr;
+
+  PetscFunctionBeginUser;
+  ierr = RunSampleSteps(r, curve, &net, &energy, &ramp);
+  /* Also after an error: the ensemble goes on to the next sample, so a
+     failed sample must not keep its network and solver (make test SAN=1
+     found each failing sample leaking them). */
   PetscCall(FNRampDestroy(&ramp));
   PetscCall(FNEnergyDestroy(&energy));
   PetscCall(FNNetworkDestroy(&net));
-  PetscFunctionReturn(0);
+  PetscFunctionReturn(ierr);
 }
 
 /* PETSc's error handler while a sample runs: keeps the first message and
@@ -287,15 +299,15 @@ static PetscErrorCode AppendFailedSample(PetscInt i, const char sample_dir[], Pe
 
 PetscErrorCode FNCommandEnsemble(void)
 {
-  char             dir[PETSC_MAX_PATH_LEN] = "ensemble", sample_dir[PETSC_MAX_PATH_LEN + 16];
-  PetscInt         samples = 0, seed0 = 1, n_curves = 0, done_here = 0;
-  PetscMPIInt      rank;
-  PetscBool        given, help, link_given, fibril_given;
-  Variation        v = {0};
-  FNLinkParameters link;
-  FNStatsOptions   stats_options;
-  FNCurveFormat    format;
-  SampleCounter    counter;
+  char           dir[PETSC_MAX_PATH_LEN] = "ensemble", sample_dir[PETSC_MAX_PATH_LEN + 16];
+  PetscInt       samples = 0, seed0 = 1, n_curves = 0, done_here = 0;
+  PetscMPIInt    rank;
+  PetscBool      given, help, link_given, fibril_given;
+  Variation      v = {0};
+  FNMaterial     material;
+  FNStatsOptions stats_options;
+  FNCurveFormat  format;
+  SampleCounter  counter;
 
   PetscFunctionBeginUser;
   PetscCallMPI(MPI_Comm_rank(PETSC_COMM_WORLD, &rank));
@@ -312,8 +324,8 @@ PetscErrorCode FNCommandEnsemble(void)
   /* Nominal values: as given, or the defaults of the modules that read them. */
   v.link_prob = FN_DEFAULT_LINK_PROBABILITY;
   PetscCall(PetscOptionsGetReal(NULL, NULL, "-link_prob", &v.link_prob, NULL));
-  PetscCall(FNLinkParametersFromOptions(&link));
-  v.link_k     = link.k1;
+  PetscCall(FNMaterialFromOptions(&material));
+  v.link_k     = material.link.k1;
   v.break_link = v.break_fibril = -1;
   PetscCall(PetscOptionsGetReal(NULL, NULL, "-break_link_strain", &v.break_link, &link_given));
   PetscCall(PetscOptionsGetReal(NULL, NULL, "-break_fibril_strain", &v.break_fibril, &fibril_given));

@@ -35,7 +35,11 @@ static PetscErrorCode OneLineErrorHandler(MPI_Comm comm, int line, const char *f
   (void)fun;
   (void)file;
   (void)ctx;
-  if (p == PETSC_ERROR_INITIAL) fprintf(stderr, "fibrilnet: %s\n", mess && mess[0] ? mess : "error");
+  if (p == PETSC_ERROR_INITIAL) {
+    char named[1024];
+    FNOptionsNameInMessage(mess, named, sizeof(named)); /* PETSc's "Input string x has no numeric value": which option */
+    fprintf(stderr, "fibrilnet: %s\n", named[0] ? named : "error");
+  }
   return n;
 }
 
@@ -57,6 +61,20 @@ static PetscErrorCode WarnUnusedOptions(int argc, char **argv)
   PetscCall(PetscOptionsLeftRestore(NULL, &n, &names, &values));
   PetscFunctionReturn(0);
 }
+
+#if defined(__SANITIZE_ADDRESS__)
+#include <sanitizer/lsan_interface.h>
+/* make SAN=1: a command that fails exits at once, and PETSc's error path
+   (PetscCall returns at the first error) frees nothing on the way out, as in
+   PETSc itself, so what a failed command held is not reported as leaked.
+   Leaks are checked on every run that succeeds, an ensemble whose samples
+   fail included (those must free what they built: it goes on). */
+static int command_failed;
+int        __lsan_is_turned_off(void)
+{
+  return command_failed;
+}
+#endif
 
 static void Usage(FILE *f)
 {
@@ -95,9 +113,15 @@ int main(int argc, char **argv)
   if (!ierr) ierr = command->run();
   if (!ierr) ierr = WarnUnusedOptions(argc, argv);
   if (ierr) {
+#if defined(__SANITIZE_ADDRESS__)
+    command_failed = 1;
+#endif
     SlepcFinalize();
     return 1;
   }
-  ierr = SlepcFinalize();
+  /* PETSc frees a pushed handler only when it is popped (-malloc_dump
+     listed it as unfreed). */
+  if (!traceback) ierr = PetscPopErrorHandler();
+  if (!ierr) ierr = SlepcFinalize();
   return ierr ? 1 : 0;
 }

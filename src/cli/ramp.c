@@ -197,9 +197,10 @@ static PetscErrorCode ResumePoint(FNRamp ramp, void *ctx, PetscBool *stop)
   PetscFunctionReturn(0);
 }
 
-/* DIR/checkpoint.bin back into the ramp and the rows; the files the rows
-   describe are rewritten, so rows written after the checkpoint are gone. */
-static PetscErrorCode LoadCheckpoint(RampOutput *out, FNRamp ramp)
+/* dir/checkpoint.bin back into the ramp and the rows; the files the rows
+   describe are rewritten in the -out directory (dir unless -out names
+   another), so rows written after the checkpoint are gone. */
+static PetscErrorCode LoadCheckpoint(RampOutput *out, FNRamp ramp, const char dir[])
 {
   char             path[PETSC_MAX_PATH_LEN];
   FILE            *f;
@@ -207,9 +208,9 @@ static PetscErrorCode LoadCheckpoint(RampOutput *out, FNRamp ramp)
   PetscErrorCode   ierr;
 
   PetscFunctionBeginUser;
-  PetscCall(PetscSNPrintf(path, sizeof(path), "%s/checkpoint.bin", out->dir));
+  PetscCall(PetscSNPrintf(path, sizeof(path), "%s/checkpoint.bin", dir));
   f = fopen(path, "rb");
-  PetscCheck(f, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "-resume %s: cannot open %s: %s (a run that finished leaves no checkpoint)", out->dir, path, strerror(errno));
+  PetscCheck(f, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "-resume %s: cannot open %s: %s (a run that finished leaves no checkpoint)", dir, path, strerror(errno));
   PetscCall(FillHeader(out->net, &expected));
   ierr = FNRecordRead(f, path, "fibrilnet_ckpt", sizeof(saved), 1, &saved);
   if (!ierr && saved.version != CHECKPOINT_VERSION)
@@ -323,6 +324,7 @@ PetscErrorCode FNCommandRamp(void)
   FNRamp           ramp;
   PetscBool        completed, help;
   const char      *message;
+  char             why[512];
   PetscReal       *stops;
   char             net_out[PETSC_MAX_PATH_LEN], resume[PETSC_MAX_PATH_LEN] = "", path[PETSC_MAX_PATH_LEN];
   PetscBool        resuming, out_given;
@@ -339,6 +341,8 @@ PetscErrorCode FNCommandRamp(void)
     PetscCall(ApplyRunOptions(resume));
     if (!out_given) PetscCall(PetscOptionsSetValue(NULL, "-out", resume));
   }
+  PetscCall(FNOptionsCheckRealList("-observe_strains"));
+  PetscCall(FNOptionsCheckRealList("-snapshot_strains"));
   PetscCall(FNOptionsListLength("-observe_strains", &out.n_observe));
   PetscCall(FNOptionsListLength("-snapshot_strains", &out.n_snapshot));
   PetscCall(PetscMalloc2(PetscMax(out.n_observe, 1), &out.observe, PetscMax(out.n_snapshot, 1), &out.snapshot));
@@ -353,6 +357,7 @@ PetscErrorCode FNCommandRamp(void)
       PetscOptionsReal("-checkpoint_interval", "Seconds between checkpoints of the last equilibrium (DIR/checkpoint.bin; 0: after every increment; negative: only on SIGINT/SIGTERM)", NULL, out.checkpoint_interval, &out.checkpoint_interval, NULL));
   PetscCall(PetscOptionsString("-resume", "Continue the run whose -out directory this is from its checkpoint, with its options (those given here win)", NULL, resume, resume, sizeof(resume), NULL));
   PetscOptionsEnd();
+  PetscCheck(!PetscIsNanReal(out.checkpoint_interval), PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-checkpoint_interval: expected a number of seconds");
   PetscCall(FNMakeDirectory(out.dir));
   PetscCall(FNNetworkFromOptions(PETSC_COMM_WORLD, &net));
   out.net     = net;
@@ -371,7 +376,7 @@ PetscErrorCode FNCommandRamp(void)
     completed = PETSC_TRUE;
     message   = "-help: options listed, no ramp run";
   } else {
-    if (resuming) PetscCall(LoadCheckpoint(&out, ramp));
+    if (resuming) PetscCall(LoadCheckpoint(&out, ramp, resume));
     PetscCall(PetscSNPrintf(path, sizeof(path), "%s/options.txt", out.dir));
     PetscCall(FNFileWrite(path, WriteRunOptions, NULL));
     PetscCall(FNRampSetResumePoint(ramp, ResumePoint, &out));
@@ -409,11 +414,13 @@ PetscErrorCode FNCommandRamp(void)
     PetscCall(WriteDeformedNetwork(net, x, net_out));
   }
   if (completed) PetscCall(PetscPrintf(PETSC_COMM_WORLD, "ramp completed: %s; %" PetscInt_FMT " equilibria in %s/curve.csv\n", message, out.n_rows, out.dir));
+  /* The message is the ramp's own (freed with it), the error comes after. */
+  PetscCall(PetscStrncpy(why, message, sizeof(why)));
   PetscCall(PetscFree(out.rows));
   PetscCall(PetscFree2(out.observe, out.snapshot));
   PetscCall(FNRampDestroy(&ramp));
   PetscCall(FNEnergyDestroy(&out.energy));
   PetscCall(FNNetworkDestroy(&net));
-  PetscCheck(completed, PETSC_COMM_SELF, PETSC_ERR_NOT_CONVERGED, "ramp stopped: %s; the %" PetscInt_FMT " equilibria reached are in %s/curve.csv", message, out.n_rows, out.dir);
+  PetscCheck(completed, PETSC_COMM_SELF, PETSC_ERR_NOT_CONVERGED, "ramp stopped: %s; the %" PetscInt_FMT " equilibria reached are in %s/curve.csv", why, out.n_rows, out.dir);
   PetscFunctionReturn(0);
 }

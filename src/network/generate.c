@@ -19,14 +19,13 @@ typedef struct {
   PetscInt  seed;
 } GenerateOptions;
 
-static PetscErrorCode GenerateOptionsRead(MPI_Comm comm, GenerateOptions *o)
+/* The generation options; the nodes' spacing default comes from the repulsion. */
+static PetscErrorCode GenerateOptionsRead(MPI_Comm comm, const FNRepulsionParameters *repulsion, GenerateOptions *o)
 {
-  FNRepulsionParameters repulsion;
-  PetscInt              n_box = 3;
-  PetscBool             box_given;
+  PetscInt  n_box = 3;
+  PetscBool box_given;
 
   PetscFunctionBeginUser;
-  PetscCall(FNRepulsionParametersFromOptions(&repulsion));
   PetscOptionsBegin(comm, NULL, "Network generation (lengths in um)", NULL);
   o->n_fibrils = 1500;
   PetscCall(PetscOptionsInt("-fibrils", "Number of fibrils N", NULL, o->n_fibrils, &o->n_fibrils, NULL));
@@ -36,6 +35,7 @@ static PetscErrorCode GenerateOptionsRead(MPI_Comm comm, GenerateOptions *o)
   o->box[1] = 30;
   o->box[2] = 3.75;
   PetscCall(FNOptionsCheckListLength("-box", 3, "Lx,Ly,Lz"));
+  PetscCall(FNOptionsCheckRealList("-box"));
   PetscCall(PetscOptionsRealArray("-box", "Box Lx,Ly,Lz; loading along y (um)", NULL, o->box, &n_box, &box_given));
   PetscCheck(!box_given || n_box == 3, comm, PETSC_ERR_ARG_WRONG, "-box takes three lengths Lx,Ly,Lz, got %" PetscInt_FMT, n_box);
   o->link_distance = 0.3;
@@ -44,7 +44,7 @@ static PetscErrorCode GenerateOptionsRead(MPI_Comm comm, GenerateOptions *o)
   PetscCall(PetscOptionsReal("-link_prob", "Probability p that a candidate pair is linked", NULL, o->link_probability, &o->link_probability, NULL));
   o->grip_width = 0.75;
   PetscCall(PetscOptionsReal("-grip_width", "Nodes this close to the y = 0 face are the fixed grip, to the y = Ly face the moving grip (um)", NULL, o->grip_width, &o->grip_width, NULL));
-  o->min_node_distance = FNRepulsionRange(&repulsion);
+  o->min_node_distance = FNRepulsionRange(repulsion);
   PetscCall(PetscOptionsReal("-min_node_dist", "Smallest distance between nodes of different fibrils at the start; default the repulsion's range (um)", NULL, o->min_node_distance, &o->min_node_distance, NULL));
   o->max_attempts = 100000000;
   PetscCall(PetscOptionsInt("-place_attempts", "Placement attempts per fibril before giving up", NULL, o->max_attempts, &o->max_attempts, NULL));
@@ -230,10 +230,16 @@ static PetscErrorCode PlaceFibrils(const GenerateOptions *o, PetscReal segment_l
       placed = TryPlacement(o, &ex, segment_length, &u[5 * (attempts % batch)], centre, dir);
     }
     attempts_total += attempts;
-    PetscCheck(placed, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE,
-               "Could not place fibril %" PetscInt_FMT " of %" PetscInt_FMT " in the box with no node closer than %g um to another fibril's after %" PetscInt_FMT
-               " attempts: the box is too crowded; lower -fibrils or -min_node_dist, or raise -place_attempts",
-               f + 1, o->n_fibrils, (double)o->min_node_distance, attempts);
+    if (!placed) {
+      /* A crowded box is an expected failure (an ensemble records the sample
+         and goes on): free the exclusion map before reporting it. */
+      PetscCall(PetscFree(u));
+      PetscCall(ExclusionDestroy(&ex));
+      SETERRQ(PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE,
+              "Could not place fibril %" PetscInt_FMT " of %" PetscInt_FMT " in the box with no node closer than %g um to another fibril's after %" PetscInt_FMT
+              " attempts: the box is too crowded; lower -fibrils or -min_node_dist, or raise -place_attempts",
+              f + 1, o->n_fibrils, (double)o->min_node_distance, attempts);
+    }
     for (PetscInt i = 0; i < L; i++) {
       const PetscInt node = f * L + i;
       FibrilNode(centre, dir, segment_length, L, i, &net->x[3 * node]);
@@ -329,36 +335,47 @@ static PetscErrorCode AddLinks(const GenerateOptions *o, PetscRandom rng, FNNetw
 
 PetscErrorCode FNNetworkGenerate(MPI_Comm comm, FNNetwork *net_out)
 {
-  GenerateOptions  o;
-  FNFibrilMaterial material;
-  PetscRandom      rng;
-  FNNetwork        net;
-  PetscInt         L;
-  PetscLogStage    stage;
+  GenerateOptions         o;
+  const FNFibrilMaterial *material;
+  PetscRandom             rng;
+  FNNetwork               net;
+  PetscInt                L;
+  PetscLogStage           stage;
+  PetscErrorCode          ierr;
 
   PetscFunctionBeginUser;
+  PetscCall(FNNetworkCreate(&net)); /* reads the material */
+  material = &net->material.fibril;
+  ierr     = GenerateOptionsRead(comm, &net->material.repulsion, &o);
+  if (ierr) PetscCall(FNNetworkDestroy(&net));
+  PetscCall(ierr);
   PetscCall(PetscLogStageGetId("Generate", &stage));
   if (stage < 0) PetscCall(PetscLogStageRegister("Generate", &stage));
   PetscCall(PetscLogStagePush(stage));
-  PetscCall(GenerateOptionsRead(comm, &o));
-  PetscCall(FNFibrilMaterialFromOptions(&material));
   L = o.nodes_per_fibril;
   PetscCall(PetscRandomCreate(PETSC_COMM_SELF, &rng));
   PetscCall(PetscRandomSetType(rng, PETSCRAND48));
   PetscCall(PetscRandomSetSeed(rng, (unsigned long)o.seed));
   PetscCall(PetscRandomSeed(rng));
 
-  PetscCall(FNNetworkCreate(&net));
   PetscCall(PetscArraycpy(net->box, o.box, 3));
   net->n_fibrils = o.n_fibrils;
   PetscCall(FNNetworkAllocateNodes(net, o.n_fibrils * L));
-  PetscCall(PlaceFibrils(&o, material.segment_length, rng, net));
+  ierr = PlaceFibrils(&o, material->segment_length, rng, net);
+  if (ierr) {
+    /* Freed for the same reason as in PlaceFibrils; the stage is popped so
+       that the next sample's push does not nest inside it. */
+    PetscCall(FNNetworkDestroy(&net));
+    PetscCall(PetscRandomDestroy(&rng));
+    PetscCall(PetscLogStagePop());
+    PetscFunctionReturn(ierr);
+  }
   PetscCall(FNNetworkAllocateSegments(net, o.n_fibrils * (L - 1)));
   for (PetscInt f = 0, s = 0; f < o.n_fibrils; f++)
     for (PetscInt i = 0; i + 1 < L; i++, s++) {
       net->segment[2 * s]     = f * L + i;
       net->segment[2 * s + 1] = f * L + i + 1;
-      net->segment_rest[s]    = material.segment_length;
+      net->segment_rest[s]    = material->segment_length;
     }
   for (PetscInt n = 0; n < net->n_nodes; n++) {
     const PetscReal y = net->x[3 * n + 1];

@@ -72,10 +72,10 @@ static PetscErrorCode ExportSetUp(FNNetwork net, Export *ex)
 
   PetscFunctionBeginUser;
   PetscCall(PetscMemzero(ex, sizeof(*ex)));
-  ex->net = net;
-  PetscCall(FNFibrilStiffnessFromOptions(&ex->stiffness));
-  PetscCall(FNRepulsionParametersFromOptions(&ex->repulsion));
-  PetscCall(FNLinkParametersFromOptions(&ex->link));
+  ex->net       = net;
+  ex->stiffness = net->material.stiffness;
+  ex->repulsion = net->material.repulsion;
+  ex->link      = net->material.link;
   PetscCheck(ex->link.law == FN_LINK_LINEAR, PETSC_COMM_SELF, PETSC_ERR_SUP,
              "-link_law bilinear: the LAMMPS export supports only linear links; a bilinear spring (k1 = %.6g N/m, k2 = %.6g N/m above strain %.6g) is not a harmonic bond, and Debian's LAMMPS has no bond style for it", (double)ex->link.k1,
              (double)ex->link.k2, (double)ex->link.strain1);

@@ -4,26 +4,34 @@
 #include "fibrilnet.h"
 #include <ctype.h>
 #include <errno.h>
+#include <sys/stat.h>
 
 #define FN_NETFILE_HEADER "# fibrilnet network 1"
 
+/* What the reader holds is in here, so that FNNetworkRead() frees it however
+   the reading ends. */
 typedef struct {
   FILE       *file;
   const char *path;
+  off_t       size; /* of the file, bytes */
   PetscInt    line_number;
-  char        line[4096];
+  char       *line; /* getline()'s buffer */
+  size_t      capacity;
   char       *cursor;
+  PetscInt   *key, *segments_at_node;
 } Reader;
 
 /* Next line that is not a comment or blank; *found is false at end of file. */
 static PetscErrorCode NextLine(Reader *r, PetscBool *found)
 {
+  ssize_t length;
+
   PetscFunctionBeginUser;
   *found = PETSC_FALSE;
-  while (fgets(r->line, sizeof(r->line), r->file)) {
+  while ((length = getline(&r->line, &r->capacity, r->file)) >= 0) {
     char *c = r->line;
     r->line_number++;
-    PetscCheck(strchr(r->line, '\n') || feof(r->file), PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s:%" PetscInt_FMT ": line longer than %d characters", r->path, r->line_number, (int)sizeof(r->line) - 1);
+    PetscCheck((size_t)length == strlen(r->line), PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s:%" PetscInt_FMT ": a NUL byte in the line: not a text file", r->path, r->line_number);
     r->line[strcspn(r->line, "\r\n")] = '\0';
     while (*c == ' ' || *c == '\t') c++;
     if (*c == '\0' || *c == '#') continue;
@@ -53,7 +61,8 @@ static PetscErrorCode ReadReal(Reader *r, const char what[], PetscReal *value)
   errno = 0;
   v     = strtod(r->cursor, &end);
   PetscCheck(end != r->cursor && (*end == '\0' || isspace((unsigned char)*end)), PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s:%" PetscInt_FMT ": expected a number for %s, found \"%.20s\"", r->path, r->line_number, what, r->cursor);
-  PetscCheck(errno != ERANGE && !PetscIsInfOrNanReal((PetscReal)v), PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s:%" PetscInt_FMT ": %s is %g, expected a finite number", r->path, r->line_number, what, v);
+  /* strtod() sets ERANGE on underflow too: a tiny number reads as (nearly) 0, as it should; overflow gives inf. */
+  PetscCheck(!PetscIsInfOrNanReal((PetscReal)v), PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s:%" PetscInt_FMT ": %s is %g, expected a finite number", r->path, r->line_number, what, v);
   r->cursor = end;
   *value    = (PetscReal)v;
   PetscFunctionReturn(0);
@@ -83,8 +92,11 @@ static PetscErrorCode ExpectEndOfLine(Reader *r)
   PetscFunctionReturn(0);
 }
 
-/* "keyword <count>" */
-static PetscErrorCode ReadCount(Reader *r, const char keyword[], PetscInt *count)
+/* "keyword <count>" of records of fields numbers each (0: records that are not
+   lines). A record takes at least 2 * fields bytes (a character and a separator
+   per field), so a count the rest of the file cannot hold is an error here,
+   before anything is allocated for it. */
+static PetscErrorCode ReadCount(Reader *r, const char keyword[], PetscInt fields, PetscInt *count)
 {
   const size_t n = strlen(keyword);
 
@@ -94,6 +106,12 @@ static PetscErrorCode ReadCount(Reader *r, const char keyword[], PetscInt *count
   r->cursor += n;
   PetscCall(ReadInt(r, keyword, 0, PETSC_MAX_INT / 16, count));
   PetscCall(ExpectEndOfLine(r));
+  if (fields > 0) {
+    const off_t     here = ftello(r->file), left = here >= 0 && r->size > here ? r->size - here : 0;
+    const long long most = ((long long)left + 1) / (2 * fields);
+    PetscCheck(*count <= most, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s:%" PetscInt_FMT ": %s %" PetscInt_FMT ", but the %lld bytes left in the file hold at most %lld such lines", r->path, r->line_number, keyword, *count, (long long)left,
+               most);
+  }
   PetscFunctionReturn(0);
 }
 
@@ -138,7 +156,7 @@ static PetscErrorCode CheckNoDuplicates(const char path[], PetscInt n, PetscInt 
 
 static PetscErrorCode ReadNetwork(Reader *r, FNNetwork net)
 {
-  PetscInt n_nodes, n_segments, n_links, *key, *segments_at_node;
+  PetscInt n_nodes, n_segments, n_links, fibrils_line, *key, *segments_at_node;
 
   PetscFunctionBeginUser;
   PetscCall(ExpectLine(r, "box"));
@@ -146,9 +164,13 @@ static PetscErrorCode ReadNetwork(Reader *r, FNNetwork net)
   r->cursor += 3;
   for (PetscInt k = 0; k < 3; k++) PetscCall(ReadPositiveLength(r, "a box side", &net->box[k]));
   PetscCall(ExpectEndOfLine(r));
-  PetscCall(ReadCount(r, "fibrils", &net->n_fibrils));
+  PetscCall(ReadCount(r, "fibrils", 0, &net->n_fibrils));
+  fibrils_line = r->line_number;
 
-  PetscCall(ReadCount(r, "nodes", &n_nodes));
+  PetscCall(ReadCount(r, "nodes", 5, &n_nodes));
+  /* Every fibril has nodes: more fibrils than nodes is a wrong count (and
+     whatever is kept per fibril would be sized by it). */
+  PetscCheck(net->n_fibrils <= n_nodes, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s:%" PetscInt_FMT ": fibrils %" PetscInt_FMT ", more than the %" PetscInt_FMT " nodes", r->path, fibrils_line, net->n_fibrils, n_nodes);
   PetscCall(FNNetworkAllocateNodes(net, n_nodes));
   for (PetscInt n = 0; n < n_nodes; n++) {
     PetscCall(ExpectLine(r, "a node line"));
@@ -158,9 +180,12 @@ static PetscErrorCode ReadNetwork(Reader *r, FNNetwork net)
     PetscCall(ExpectEndOfLine(r));
   }
 
-  PetscCall(ReadCount(r, "segments", &n_segments));
+  PetscCall(ReadCount(r, "segments", 3, &n_segments));
   PetscCall(FNNetworkAllocateSegments(net, n_segments));
-  PetscCall(PetscCalloc2(3 * PetscMax(n_segments, 1), &key, n_nodes, &segments_at_node));
+  PetscCall(PetscCalloc1(3 * PetscMax(n_segments, 1), &r->key));
+  PetscCall(PetscCalloc1(PetscMax(n_nodes, 1), &r->segments_at_node));
+  key              = r->key;
+  segments_at_node = r->segments_at_node;
   for (PetscInt s = 0; s < n_segments; s++) {
     PetscInt *seg = &net->segment[2 * s];
     PetscCall(ExpectLine(r, "a segment line"));
@@ -178,11 +203,13 @@ static PetscErrorCode ReadNetwork(Reader *r, FNNetwork net)
     key[3 * s + 2] = r->line_number;
   }
   PetscCall(CheckNoDuplicates(r->path, n_segments, key, "segment"));
-  PetscCall(PetscFree2(key, segments_at_node));
+  PetscCall(PetscFree(r->key));
+  PetscCall(PetscFree(r->segments_at_node));
 
-  PetscCall(ReadCount(r, "links", &n_links));
+  PetscCall(ReadCount(r, "links", 2 + 3 * FN_LINK_SPRINGS, &n_links));
   PetscCall(FNNetworkAllocateLinks(net, n_links));
-  PetscCall(PetscMalloc1(3 * PetscMax(n_links, 1), &key));
+  PetscCall(PetscMalloc1(3 * PetscMax(n_links, 1), &r->key));
+  key = r->key;
   for (PetscInt l = 0; l < n_links; l++) {
     PetscInt *centre = &net->link_centre[2 * l];
     PetscCall(ExpectLine(r, "a link line"));
@@ -203,7 +230,7 @@ static PetscErrorCode ReadNetwork(Reader *r, FNNetwork net)
     key[3 * l + 2] = r->line_number;
   }
   PetscCall(CheckNoDuplicates(r->path, n_links, key, "link"));
-  PetscCall(PetscFree(key));
+  PetscCall(PetscFree(r->key));
   {
     PetscBool more;
     PetscCall(NextLine(r, &more));
@@ -213,17 +240,28 @@ static PetscErrorCode ReadNetwork(Reader *r, FNNetwork net)
   PetscFunctionReturn(0);
 }
 
+/* A file that is rejected leaves nothing behind: the file is closed, what was
+   read is freed and *net is NULL (an ensemble goes on after a failed sample). */
 PetscErrorCode FNNetworkRead(MPI_Comm comm, const char path[], FNNetwork *net)
 {
-  Reader r = {NULL, path, 0, "", NULL};
+  Reader         r = {NULL, path, 0, 0, NULL, 0, NULL, NULL, NULL};
+  struct stat    st;
+  PetscErrorCode ierr;
 
   PetscFunctionBeginUser;
   (void)comm;
+  *net   = NULL;
   r.file = fopen(path, "r");
   PetscCheck(r.file, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "Cannot open network file %s: %s", path, strerror(errno));
-  PetscCall(FNNetworkCreate(net));
-  PetscCall(ReadNetwork(&r, *net));
+  r.size = fstat(fileno(r.file), &st) == 0 && S_ISREG(st.st_mode) ? st.st_size : (off_t)1 << 62; /* a pipe: no bound */
+  ierr   = FNNetworkCreate(net);
+  if (!ierr) ierr = ReadNetwork(&r, *net);
   fclose(r.file);
+  free(r.line);
+  PetscCall(PetscFree(r.key));
+  PetscCall(PetscFree(r.segments_at_node));
+  if (ierr) PetscCall(FNNetworkDestroy(net));
+  PetscCall(ierr);
   PetscFunctionReturn(0);
 }
 

@@ -2,8 +2,13 @@
 
 PetscErrorCode FNNetworkCreate(FNNetwork *net)
 {
+  PetscErrorCode ierr;
+
   PetscFunctionBeginUser;
   PetscCall(PetscNew(net));
+  ierr = FNMaterialFromOptions(&(*net)->material);
+  if (ierr) PetscCall(PetscFree(*net));
+  PetscCall(ierr);
   PetscFunctionReturn(0);
 }
 
@@ -71,6 +76,15 @@ PetscErrorCode FNNetworkDestroy(FNNetwork *net)
   PetscCall(PetscFree4((*net)->link_centre, (*net)->link_spring, (*net)->link_rest, (*net)->link_broken));
   PetscCall(PetscFree2((*net)->bend, (*net)->bend_broken));
   PetscCall(PetscFree(*net));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNSeparation(const PetscReal *x, PetscInt p, PetscInt q, PetscReal d[3], PetscReal *r)
+{
+  PetscFunctionBeginUser;
+  for (PetscInt k = 0; k < 3; k++) d[k] = x[3 * q + k] - x[3 * p + k];
+  *r = PetscSqrtReal(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+  PetscCheck(*r > 0 && !PetscIsInfOrNanReal(*r), PETSC_COMM_SELF, PETSC_ERR_FP, "Nodes %" PetscInt_FMT " and %" PetscInt_FMT " are %g um apart: an element's nodes must be distinct finite points", p, q, (double)*r);
   PetscFunctionReturn(0);
 }
 
@@ -191,20 +205,19 @@ static PetscErrorCode ReportDensityProfiles(FNNetwork net, PetscViewer viewer)
 
 PetscErrorCode FNNetworkReport(FNNetwork net, PetscViewer viewer)
 {
-  FNFibrilMaterial material;
-  PetscReal        fraction, volume_fraction, L0 = 0;
-  PetscInt         grip_count[3] = {0, 0, 0};
+  const FNFibrilMaterial *material = &net->material.fibril;
+  PetscReal               fraction, volume_fraction, L0 = 0;
+  PetscInt                grip_count[3] = {0, 0, 0};
 
   PetscFunctionBeginUser;
-  PetscCall(FNFibrilMaterialFromOptions(&material));
   for (PetscInt n = 0; n < net->n_nodes; n++) grip_count[net->grip[n]]++;
   volume_fraction = 0;
   for (PetscInt s = 0; s < net->n_segments; s++) volume_fraction += net->segment_rest[s];
-  volume_fraction *= PETSC_PI * material.fibril_diameter * material.fibril_diameter / 4 / (net->box[0] * net->box[1] * net->box[2]);
+  volume_fraction *= PETSC_PI * material->fibril_diameter * material->fibril_diameter / 4 / (net->box[0] * net->box[1] * net->box[2]);
   PetscCall(FNNetworkSpanningFraction(net, &fraction));
   PetscCall(PetscViewerASCIIPrintf(viewer, "box %g x %g x %g um, fibrils %" PetscInt_FMT ", nodes %" PetscInt_FMT ", segments %" PetscInt_FMT ", bends %" PetscInt_FMT ", links %" PetscInt_FMT " (%" PetscInt_FMT " springs)\n", (double)net->box[0],
                                    (double)net->box[1], (double)net->box[2], net->n_fibrils, net->n_nodes, net->n_segments, net->n_bends, net->n_links, FN_LINK_SPRINGS * net->n_links));
-  PetscCall(PetscViewerASCIIPrintf(viewer, "volume fraction %.4f (fibril diameter %g um)\n", (double)volume_fraction, (double)material.fibril_diameter));
+  PetscCall(PetscViewerASCIIPrintf(viewer, "volume fraction %.4f (fibril diameter %g um)\n", (double)volume_fraction, (double)material->fibril_diameter));
   /* Grips that overlap are reported, not an error: only a ramp needs L0 (and refuses them). */
   if (grip_count[FN_GRIP_FIXED] && grip_count[FN_GRIP_MOVING]) {
     PetscReal top_of_fixed = PETSC_MIN_REAL, bottom_of_moving = PETSC_MAX_REAL;

@@ -23,33 +23,60 @@ static PetscErrorCode RegisterEvents(void)
   PetscFunctionReturn(0);
 }
 
+/* The terms -terms names (all by default) after checking the whole list, so
+   that a bad list leaves nothing allocated. */
+static PetscErrorCode ChooseTerms(PetscInt n_names, const char *const names[], PetscInt n_chosen, char *const chosen[], PetscInt *n_terms, PetscInt term_index[])
+{
+  PetscFunctionBeginUser;
+  *n_terms = n_chosen;
+  for (PetscInt c = 0; c < n_chosen; c++) {
+    PetscInt i;
+
+    for (i = 0; i < n_names; i++)
+      if (!strcmp(chosen[c], names[i])) break;
+    PetscCheck(i < n_names, PETSC_COMM_SELF, PETSC_ERR_ARG_UNKNOWN_TYPE, "-terms: unknown term \"%.64s\"; expected stretch, bend, repulsion or link", chosen[c]);
+    for (PetscInt d = 0; d < c; d++) PetscCheck(term_index[d] != i, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "-terms: \"%s\" is listed twice", chosen[c]);
+    term_index[c] = i;
+  }
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode FNEnergyCreate(FNNetwork net, FNEnergy *energy)
 {
   const char *const *names;
   char              *chosen[FN_MAX_TERMS];
-  PetscInt           n_names, n_chosen = FN_MAX_TERMS;
+  PetscInt           n_names, n_chosen = FN_MAX_TERMS, n_terms, term_index[FN_MAX_TERMS];
   PetscBool          given;
   FNEnergy           e;
+  PetscErrorCode     ierr = 0;
 
   PetscFunctionBeginUser;
   PetscCall(RegisterEvents());
-  PetscCall(PetscNew(&e));
-  e->net = net;
   PetscCall(FNTermNames(&n_names, &names));
   PetscCall(FNOptionsCheckListLength("-terms", n_names, "one of each term"));
   PetscOptionsBegin(PETSC_COMM_WORLD, NULL, "Energy", NULL);
   PetscCall(PetscOptionsStringArray("-terms", "Energy terms to include, comma-separated: stretch,bend,repulsion,link (default all)", NULL, chosen, &n_chosen, &given));
   PetscOptionsEnd();
   if (given) {
-    for (PetscInt c = 0; c < n_chosen; c++) {
-      PetscCheck(FNEnergyTermIndex(e, chosen[c]) < 0, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "-terms: \"%s\" is listed twice", chosen[c]);
-      PetscCall(FNTermCreate(chosen[c], net, &e->term[e->n_terms++]));
-      PetscCall(PetscFree(chosen[c]));
-    }
+    ierr = ChooseTerms(n_names, names, n_chosen, chosen, &n_terms, term_index);
+    for (PetscInt c = 0; c < n_chosen; c++) PetscCall(PetscFree(chosen[c]));
+    PetscCall(ierr);
   } else {
-    for (PetscInt t = 0; t < n_names; t++) PetscCall(FNTermCreate(names[t], net, &e->term[e->n_terms++]));
+    n_terms = n_names;
+    for (PetscInt t = 0; t < n_names; t++) term_index[t] = t;
   }
-  PetscCall(PetscMalloc1(net->n_nodes, &e->dof));
+  PetscCall(PetscNew(&e));
+  e->net = net;
+  /* A term whose parameters are refused leaves nothing behind either. */
+  for (PetscInt t = 0; t < n_terms && !ierr; t++) {
+    ierr = FNTermCreate(names[term_index[t]], net, &e->term[e->n_terms]);
+    if (!ierr) e->n_terms++;
+  }
+  if (!ierr) ierr = PetscMalloc1(net->n_nodes, &e->dof);
+  if (ierr) {
+    PetscCall(FNEnergyDestroy(&e));
+    PetscCall(ierr);
+  }
   for (PetscInt n = 0; n < net->n_nodes; n++) e->dof[n] = n;
   e->n_free = net->n_nodes;
   for (PetscInt t = 0; t < e->n_terms; t++) e->offsets_stale[t] = PETSC_TRUE;

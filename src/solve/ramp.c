@@ -92,6 +92,7 @@ static PetscErrorCode ReadOptions(FNRamp ramp)
   PetscOptionsBegin(PETSC_COMM_WORLD, NULL, "Strain ramp (strains as fractions)", NULL);
   ramp->strain_max = 0.1;
   PetscCall(PetscOptionsReal("-strain_max", "End of the ramp (negative: compression)", NULL, ramp->strain_max, &ramp->strain_max, NULL));
+  PetscCall(FNOptionsCheckRealList("-strain_path"));
   PetscCall(FNOptionsListLength("-strain_path", &ramp->n_path));
   PetscCall(PetscFree(ramp->path));
   PetscCall(PetscMalloc1(PetscMax(ramp->n_path, 1), &ramp->path));
@@ -125,15 +126,22 @@ static PetscErrorCode ReadOptions(FNRamp ramp)
 
 PetscErrorCode FNRampCreate(FNEnergy energy, FNRamp *ramp_out)
 {
-  FNRamp     ramp;
-  FNNetwork  net = energy->net;
-  PetscBool *prescribed;
+  FNRamp         ramp;
+  FNNetwork      net = energy->net;
+  PetscBool     *prescribed;
+  PetscErrorCode ierr;
 
   PetscFunctionBeginUser;
   PetscCall(PetscNew(&ramp));
   ramp->energy = energy;
   ramp->net    = net;
-  PetscCall(ReadOptions(ramp));
+  ierr         = ReadOptions(ramp);
+  if (ierr) {
+    /* A refused option (an ensemble records the sample and goes on): nothing kept. */
+    PetscCall(PetscFree(ramp->path));
+    PetscCall(PetscFree(ramp));
+  }
+  PetscCall(ierr);
   PetscCall(FNNetworkGaugeLength(net, &ramp->L0));
   ramp->section = net->box[0] * net->box[2];
   PetscCall(PetscMalloc3(3 * net->n_nodes, &ramp->x, 3 * net->n_nodes, &ramp->x_reference, 3 * net->n_nodes, &ramp->gradient));

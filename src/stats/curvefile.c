@@ -7,6 +7,17 @@
 #include <math.h>
 #include <sys/stat.h>
 
+static PetscErrorCode CheckStringLength(const char name[], size_t size)
+{
+  const char *value;
+  PetscBool   set;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscOptionsFindPair(NULL, NULL, name, &value, &set));
+  PetscCheck(!set || !value || strlen(value) < size, PETSC_COMM_SELF, PETSC_ERR_ARG_SIZ, "%s: a name of %d characters, expected at most %d", name, (int)strlen(value), (int)size - 1);
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode FNCurveFormatFromOptions(MPI_Comm comm, FNCurveFormat *format)
 {
   const char *strain_units[] = {"fraction", "percent"};
@@ -15,6 +26,11 @@ PetscErrorCode FNCurveFormatFromOptions(MPI_Comm comm, FNCurveFormat *format)
 
   PetscFunctionBeginUser;
   PetscCall(PetscMemzero(format, sizeof(*format)));
+  /* PETSc cuts a string to the array it is given without a word: a column
+     name as long as the array is refused instead. */
+  PetscCall(CheckStringLength("-strain_column", sizeof(format->strain_column)));
+  PetscCall(CheckStringLength("-stress_column", sizeof(format->stress_column)));
+  PetscCall(CheckStringLength("-sample_column", sizeof(format->sample_column)));
   PetscOptionsBegin(comm, NULL, "Reading curve files (columns by header name or 1-based number)", NULL);
   PetscCall(PetscOptionsString("-strain_column", "Strain column (default: \"strain\" with a header, else column 1)", NULL, format->strain_column, format->strain_column, sizeof(format->strain_column), NULL));
   PetscCall(PetscOptionsString("-stress_column", "Stress column (default: \"stress\" with a header, else column 2)", NULL, format->stress_column, format->stress_column, sizeof(format->stress_column), NULL));
@@ -122,8 +138,12 @@ static PetscErrorCode ResolveColumn(Reader *r, PetscBool header, const char opti
 
   PetscFunctionBeginUser;
   if (IsColumnNumber(spec)) {
-    *column = atoi(spec) - 1;
-    PetscCheck(*column >= 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "%s %s: columns are numbered from 1", option, spec);
+    long number;
+
+    errno  = 0;
+    number = strtol(spec, NULL, 10); /* not atoi(): a number past INT_MAX would be undefined */
+    PetscCheck(errno != ERANGE && number >= 1 && number < PETSC_MAX_INT, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "%s %s: columns are numbered from 1 to %d", option, spec, (int)PETSC_MAX_INT - 1);
+    *column = (PetscInt)number - 1;
     PetscFunctionReturn(0);
   }
   if (!header) {
@@ -200,115 +220,139 @@ static PetscErrorCode FileLabel(const char path[], PetscBool directory, char lab
 
 static const PetscReal stress_factor[] = {1, 1e-3, 1e-6, 1e3}; /* to MPa: MPa, kPa, Pa, GPa */
 
-PetscErrorCode FNCurvesRead(const char path_given[], const FNCurveFormat *format, PetscInt *n_curves, FNCurve **curves)
+/* What reading one file holds, so that FNCurvesRead() frees it however the
+   reading ends. */
+typedef struct {
+  Reader   r;
+  FILE    *file;
+  char    *line;
+  size_t   line_cap;
+  Group   *groups;
+  PetscInt n_groups, groups_cap, data_rows;
+} CurveFile;
+
+static PetscErrorCode ReadRows(CurveFile *cf, const FNCurveFormat *format, const char path[], const char label[])
 {
-  char        path[PETSC_MAX_PATH_LEN], label[PETSC_MAX_PATH_LEN];
-  struct stat st;
-  FILE       *file;
-  Reader      r;
-  char       *line     = NULL;
-  size_t      line_cap = 0;
-  ssize_t     length;
-  PetscBool   header_seen = PETSC_FALSE, first = PETSC_TRUE, directory, by_sample = (PetscBool)(format->sample_column[0] != '\0');
-  PetscInt    strain_col = 0, stress_col = 1, sample_col = -1, needed = 2, n_groups = 0, groups_cap = 0, data_rows = 0;
-  Group      *groups        = NULL;
-  PetscReal   strain_factor = format->strain_unit == FN_STRAIN_PERCENT ? 0.01 : 1;
+  Reader   *r = &cf->r;
+  ssize_t   length;
+  PetscBool header_seen = PETSC_FALSE, first = PETSC_TRUE, by_sample = (PetscBool)(format->sample_column[0] != '\0');
+  PetscInt  strain_col = 0, stress_col = 1, sample_col = -1, needed = 2;
+  PetscReal strain_factor = format->strain_unit == FN_STRAIN_PERCENT ? 0.01 : 1;
 
   PetscFunctionBeginUser;
-  PetscCall(PetscMemzero(&r, sizeof(r)));
-  directory = (PetscBool)(stat(path_given, &st) == 0 && S_ISDIR(st.st_mode));
-  if (directory)
-    PetscCall(PetscSNPrintf(path, sizeof(path), "%s/curve.csv", path_given));
-  else
-    PetscCall(PetscStrncpy(path, path_given, sizeof(path)));
-  PetscCall(FileLabel(path_given, directory, label, sizeof(label)));
-  file = fopen(path, "r");
-  PetscCheck(file, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "Cannot open curve file %s: %s", path, strerror(errno));
-  r.path = path;
-  /* Errors leave the file open and the rows read so far allocated, as the
-     network reader does: an error ends the command. */
-  while ((length = getline(&line, &line_cap, file)) >= 0) {
-    char       *c = line;
+  while ((length = getline(&cf->line, &cf->line_cap, cf->file)) >= 0) {
+    char       *c = cf->line;
     double      strain, stress;
     const char *sample_name;
     PetscInt    g;
     PetscBool   strain_ok, stress_ok;
+    Group      *group;
 
-    r.line_number++;
-    line[strcspn(line, "\r\n")] = '\0';
-    if (r.line_number == 1 && !strncmp(c, "\xEF\xBB\xBF", 3)) c += 3; /* UTF-8 byte-order mark */
+    r->line_number++;
+    PetscCheck((size_t)length == strlen(cf->line), PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s:%" PetscInt_FMT ": a NUL byte in the line: not a text file", path, r->line_number);
+    cf->line[strcspn(cf->line, "\r\n")] = '\0';
+    if (r->line_number == 1 && !strncmp(c, "\xEF\xBB\xBF", 3)) c += 3; /* UTF-8 byte-order mark */
     while (*c == ' ' || *c == '\t') c++;
     if (!*c || *c == '#') continue;
     if (first) {
       PetscBool numeric = PETSC_TRUE;
       double    v;
 
-      r.delimiter = strchr(c, ',') ? ',' : strchr(c, ';') ? ';' : strchr(c, '\t') ? '\t' : ' ';
-      PetscCall(Split(&r, c));
-      for (PetscInt i = 0; i < r.n_fields; i++)
-        if (!ParseNumber(r.field[i], &v)) numeric = PETSC_FALSE;
+      r->delimiter = strchr(c, ',') ? ',' : strchr(c, ';') ? ';' : strchr(c, '\t') ? '\t' : ' ';
+      PetscCall(Split(r, c));
+      for (PetscInt i = 0; i < r->n_fields; i++)
+        if (!ParseNumber(r->field[i], &v)) numeric = PETSC_FALSE;
       header_seen = (PetscBool)!numeric;
       first       = PETSC_FALSE;
-      PetscCall(ResolveColumn(&r, header_seen, "-strain_column", format->strain_column, "strain", 1, &strain_col));
-      PetscCall(ResolveColumn(&r, header_seen, "-stress_column", format->stress_column, "stress", 2, &stress_col));
-      if (by_sample) PetscCall(ResolveColumn(&r, header_seen, "-sample_column", format->sample_column, format->sample_column, 0, &sample_col));
+      PetscCall(ResolveColumn(r, header_seen, "-strain_column", format->strain_column, "strain", 1, &strain_col));
+      PetscCall(ResolveColumn(r, header_seen, "-stress_column", format->stress_column, "stress", 2, &stress_col));
+      if (by_sample) PetscCall(ResolveColumn(r, header_seen, "-sample_column", format->sample_column, format->sample_column, 0, &sample_col));
       needed = PetscMax(strain_col, PetscMax(stress_col, sample_col)) + 1;
       if (header_seen) continue;
     } else
-      PetscCall(Split(&r, c));
-    PetscCheck(r.n_fields >= needed, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s:%" PetscInt_FMT ": %" PetscInt_FMT " field%s, expected at least %" PetscInt_FMT " (the %s is column %" PetscInt_FMT ")", path, r.line_number, r.n_fields,
-               r.n_fields == 1 ? "" : "s", needed,
+      PetscCall(Split(r, c));
+    PetscCheck(r->n_fields >= needed, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s:%" PetscInt_FMT ": %" PetscInt_FMT " field%s, expected at least %" PetscInt_FMT " (the %s is column %" PetscInt_FMT ")", path, r->line_number, r->n_fields,
+               r->n_fields == 1 ? "" : "s", needed,
                needed - 1 == stress_col   ? "stress"
                : needed - 1 == strain_col ? "strain"
                                           : "sample",
                needed);
-    strain_ok = ParseNumber(r.field[strain_col], &strain);
-    PetscCheck(strain_ok, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s:%" PetscInt_FMT ": expected a number for the strain (column %" PetscInt_FMT "), found \"%.30s\"", path, r.line_number, strain_col + 1, r.field[strain_col]);
-    PetscCheck(errno != ERANGE && isfinite(strain), PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s:%" PetscInt_FMT ": the strain is %s, expected a finite number", path, r.line_number, r.field[strain_col]);
-    stress_ok = ParseNumber(r.field[stress_col], &stress);
-    PetscCheck(stress_ok, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s:%" PetscInt_FMT ": expected a number for the stress (column %" PetscInt_FMT "), found \"%.30s\"", path, r.line_number, stress_col + 1, r.field[stress_col]);
-    PetscCheck(errno != ERANGE && isfinite(stress), PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s:%" PetscInt_FMT ": the stress is %s, expected a finite number", path, r.line_number, r.field[stress_col]);
+    /* strtod() sets ERANGE on underflow too (a tiny number reads as nearly 0,
+       as it should); overflow gives inf, which isfinite() refuses. */
+    strain_ok = ParseNumber(r->field[strain_col], &strain);
+    PetscCheck(strain_ok, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s:%" PetscInt_FMT ": expected a number for the strain (column %" PetscInt_FMT "), found \"%.30s\"", path, r->line_number, strain_col + 1, r->field[strain_col]);
+    PetscCheck(isfinite(strain), PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s:%" PetscInt_FMT ": the strain is %.30s, expected a finite number", path, r->line_number, r->field[strain_col]);
+    stress_ok = ParseNumber(r->field[stress_col], &stress);
+    PetscCheck(stress_ok, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s:%" PetscInt_FMT ": expected a number for the stress (column %" PetscInt_FMT "), found \"%.30s\"", path, r->line_number, stress_col + 1, r->field[stress_col]);
+    PetscCheck(isfinite(stress), PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s:%" PetscInt_FMT ": the stress is %.30s, expected a finite number", path, r->line_number, r->field[stress_col]);
     strain *= strain_factor;
     stress *= stress_factor[format->stress_unit];
-    sample_name = by_sample ? r.field[sample_col] : label;
-    PetscCheck(sample_name[0], PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s:%" PetscInt_FMT ": empty sample name (column %" PetscInt_FMT ")", path, r.line_number, sample_col + 1);
-    for (g = 0; g < n_groups; g++)
-      if (!strcmp(groups[g].name, sample_name)) break;
-    if (g == n_groups) {
-      if (n_groups == groups_cap) {
+    sample_name = by_sample ? r->field[sample_col] : label;
+    PetscCheck(sample_name[0], PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s:%" PetscInt_FMT ": empty sample name (column %" PetscInt_FMT ")", path, r->line_number, sample_col + 1);
+    for (g = 0; g < cf->n_groups; g++)
+      if (!strcmp(cf->groups[g].name, sample_name)) break;
+    if (g == cf->n_groups) {
+      if (cf->n_groups == cf->groups_cap) {
         Group *grown;
-        groups_cap = PetscMax(8, 2 * groups_cap);
-        PetscCall(PetscCalloc1(groups_cap, &grown));
-        if (n_groups) PetscCall(PetscArraycpy(grown, groups, n_groups));
-        PetscCall(PetscFree(groups));
-        groups = grown;
+        cf->groups_cap = PetscMax(8, 2 * cf->groups_cap);
+        PetscCall(PetscCalloc1(cf->groups_cap, &grown));
+        if (cf->n_groups) PetscCall(PetscArraycpy(grown, cf->groups, cf->n_groups));
+        PetscCall(PetscFree(cf->groups));
+        cf->groups = grown;
       }
-      PetscCall(PetscStrallocpy(sample_name, &groups[n_groups].name));
-      n_groups++;
+      PetscCall(PetscStrallocpy(sample_name, &cf->groups[cf->n_groups].name));
+      cf->n_groups++;
     }
-    PetscCheck(!groups[g].n || strain >= groups[g].strain[groups[g].n - 1], PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED,
-               "%s:%" PetscInt_FMT ": strain %g is below the previous row's %g (line %" PetscInt_FMT ")%s%s; analyze reads the loading branch, where strain never decreases", path, r.line_number, strain / strain_factor,
-               groups[g].n ? groups[g].strain[groups[g].n - 1] / strain_factor : 0.0, groups[g].last_line, by_sample ? " of sample " : "", by_sample ? sample_name : "");
-    PetscCall(GroupAppend(&groups[g], strain, stress, r.line_number));
-    data_rows++;
+    group = &cf->groups[g];
+    PetscCheck(!group->n || strain >= group->strain[group->n - 1], PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED,
+               "%s:%" PetscInt_FMT ": strain %g is below the previous row's %g (line %" PetscInt_FMT ")%s%.64s; analyze reads the loading branch, where strain never decreases", path, r->line_number, strain / strain_factor,
+               group->n ? group->strain[group->n - 1] / strain_factor : 0.0, group->last_line, by_sample ? " of sample " : "", by_sample ? sample_name : "");
+    PetscCall(GroupAppend(group, strain, stress, r->line_number));
+    cf->data_rows++;
   }
-  free(line);
-  PetscCheck(!ferror(file), PETSC_COMM_SELF, PETSC_ERR_FILE_READ, "Cannot read %s: %s", path, strerror(errno));
-  fclose(file);
-  PetscCall(PetscFree(r.field));
-  PetscCheck(data_rows > 0, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s: no data rows (%" PetscInt_FMT " line%s, all comments, blank or a header)", path, r.line_number, r.line_number == 1 ? "" : "s");
-  {
+  PetscCheck(!ferror(cf->file), PETSC_COMM_SELF, PETSC_ERR_FILE_READ, "%s: cannot read: %s", path, strerror(errno));
+  PetscCheck(cf->data_rows > 0, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s: no data rows (%" PetscInt_FMT " line%s, all comments, blank or a header)", path, r->line_number, r->line_number == 1 ? "" : "s");
+  PetscFunctionReturn(0);
+}
+
+/* A file that is rejected leaves nothing behind: the file is closed, the rows
+   read are freed and *n_curves, *curves are as they were. */
+PetscErrorCode FNCurvesRead(const char path_given[], const FNCurveFormat *format, PetscInt *n_curves, FNCurve **curves)
+{
+  char           path[PETSC_MAX_PATH_LEN], label[PETSC_MAX_PATH_LEN];
+  struct stat    st;
+  CurveFile      cf;
+  PetscBool      directory;
+  PetscErrorCode ierr;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMemzero(&cf, sizeof(cf)));
+  directory = (PetscBool)(stat(path_given, &st) == 0 && S_ISDIR(st.st_mode));
+  if (directory)
+    PetscCall(PetscSNPrintf(path, sizeof(path), "%s/curve.csv", path_given));
+  else
+    PetscCall(PetscStrncpy(path, path_given, sizeof(path)));
+  PetscCall(FileLabel(path_given, directory, label, sizeof(label)));
+  cf.file = fopen(path, "r");
+  PetscCheck(cf.file, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "Cannot open curve file %s: %s", path, strerror(errno));
+  cf.r.path = path;
+  ierr      = ReadRows(&cf, format, path, label);
+  fclose(cf.file);
+  free(cf.line);
+  PetscCall(PetscFree(cf.r.field));
+  if (!ierr) {
     FNCurve *grown;
-    PetscCall(PetscMalloc1(*n_curves + n_groups, &grown));
+    PetscCall(PetscMalloc1(*n_curves + cf.n_groups, &grown));
     if (*n_curves) PetscCall(PetscArraycpy(grown, *curves, *n_curves));
     PetscCall(PetscFree(*curves));
     *curves = grown;
   }
-  for (PetscInt g = 0; g < n_groups; g++) {
-    PetscCall(FNCurveCreate(groups[g].name, path, groups[g].n, groups[g].strain, groups[g].stress, &(*curves)[(*n_curves)++]));
-    PetscCall(PetscFree(groups[g].name));
-    PetscCall(PetscFree2(groups[g].strain, groups[g].stress));
+  for (PetscInt g = 0; g < cf.n_groups; g++) {
+    if (!ierr) PetscCall(FNCurveCreate(cf.groups[g].name, path, cf.groups[g].n, cf.groups[g].strain, cf.groups[g].stress, &(*curves)[(*n_curves)++]));
+    PetscCall(PetscFree(cf.groups[g].name));
+    PetscCall(PetscFree2(cf.groups[g].strain, cf.groups[g].stress));
   }
-  PetscCall(PetscFree(groups));
+  PetscCall(PetscFree(cf.groups));
+  PetscCall(ierr);
   PetscFunctionReturn(0);
 }

@@ -116,11 +116,10 @@ static PetscErrorCode ElementState(FNTerm term, const PetscReal *x, PetscReal *e
 
 static PetscErrorCode Setup(FNTerm term)
 {
-  FNFibrilStiffness stiffness;
-  Bend             *bend;
+  const FNFibrilStiffness stiffness = term->net->material.stiffness;
+  Bend                   *bend;
 
   PetscFunctionBeginUser;
-  PetscCall(FNFibrilStiffnessFromOptions(&stiffness));
   PetscCall(PetscNew(&bend));
   bend->k            = stiffness.k_bend;
   term->data         = bend;

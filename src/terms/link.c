@@ -20,7 +20,7 @@ static PetscErrorCode Setup(FNTerm term)
 
   PetscFunctionBeginUser;
   PetscCall(PetscNew(&link));
-  PetscCall(FNLinkParametersFromOptions(&link->parameters));
+  link->parameters     = term->net->material.link;
   link->pair.potential = Potential;
   link->pair.reference = term->net->link_rest;
   term->data           = link;

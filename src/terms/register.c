@@ -15,7 +15,8 @@ PetscErrorCode FNTermNames(PetscInt *n, const char *const **names)
 
 PetscErrorCode FNTermCreate(const char name[], FNNetwork net, FNTerm *term)
 {
-  PetscInt i;
+  PetscInt       i;
+  PetscErrorCode ierr;
 
   PetscFunctionBeginUser;
   for (i = 0; i < (PetscInt)PETSC_STATIC_ARRAY_LENGTH(term_names); i++)
@@ -25,8 +26,11 @@ PetscErrorCode FNTermCreate(const char name[], FNNetwork net, FNTerm *term)
   PetscCall(PetscStrncpy((*term)->name, name, sizeof((*term)->name)));
   (*term)->net  = net;
   (*term)->role = term_role[i];
-  PetscCall(term_create[i](*term));
-  PetscCall((*term)->ops.setup(*term));
+  /* Refused parameters leave nothing behind: *term is NULL after an error. */
+  ierr = term_create[i](*term);
+  if (!ierr) ierr = (*term)->ops.setup(*term);
+  if (ierr) PetscCall(FNTermDestroy(term));
+  PetscCall(ierr);
   PetscFunctionReturn(0);
 }
 

@@ -186,8 +186,8 @@ static PetscErrorCode Setup(FNTerm term)
 
   PetscFunctionBeginUser;
   PetscCall(PetscNew(&rep));
-  PetscCall(FNRepulsionParametersFromOptions(&rep->parameters));
-  rep->range = FNRepulsionRange(&rep->parameters);
+  rep->parameters = term->net->material.repulsion;
+  rep->range      = FNRepulsionRange(&rep->parameters);
   PetscOptionsBegin(PETSC_COMM_WORLD, NULL, "Repulsion neighbour list", NULL);
   /* Generous: the list (and the Hessian pattern it adds) then survives the
      relaxation that follows each grip move without a rebuild. */

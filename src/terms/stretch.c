@@ -18,11 +18,10 @@ static void Potential(const void *ctx, PetscInt e, PetscReal r, PetscReal *phi, 
 
 static PetscErrorCode Setup(FNTerm term)
 {
-  FNFibrilStiffness stiffness;
-  Stretch          *s;
+  const FNFibrilStiffness stiffness = term->net->material.stiffness;
+  Stretch                *s;
 
   PetscFunctionBeginUser;
-  PetscCall(FNFibrilStiffnessFromOptions(&stiffness));
   PetscCall(PetscNew(&s));
   s->k               = stiffness.k_stretch;
   s->pair.potential  = Potential;

@@ -143,6 +143,11 @@ expect_error analyze_no_data          empty      '@: no data rows'              
 expect_error analyze_no_sample_column sample     '@:1: no column "specimen" in the header'                         'strain,stress\n0,0\n' -sample_column specimen
 expect_error analyze_bad_strain_unit  unit       'permille for -strain_unit'                                       'strain,stress\n0,0\n' -strain_unit permille
 expect_error analyze_bad_confidence   confidence '-stats_confidence 2'                                             'strain,stress\n0,0\n' -stats_confidence 2
+# Found by make fuzz (tests/fuzz/): a column number past INT_MAX (undefined
+# in atoi()), a column name longer than its array (cut without a word), a NUL byte.
+expect_error analyze_column_overflow  overflow   '-strain_column 99999999999: columns are numbered from 1 to'      'strain,stress\n0,0\n' -strain_column 99999999999
+expect_error analyze_long_column_name long       '-stress_column: a name of 70 characters, expected at most 63'   'strain,stress\n0,0\n' -stress_column "$(printf 'x%.0s' $(seq 70))"
+expect_error analyze_nul_byte         nul        '@:3: a NUL byte in the line'                                     'strain,stress\n0,0\n0.01,1\0\n'
 if "$bin" analyze -curves "$tmp/nonexistent.csv" -out "$tmp/a" > /dev/null 2> "$tmp/err"; then echo "not ok analyze_missing_file: accepted"
 elif [ "$(wc -l < "$tmp/err")" -eq 1 ] && grep -q "Cannot open curve file $tmp/nonexistent.csv" "$tmp/err"; then echo "ok analyze_missing_file"; else echo "not ok analyze_missing_file: $(cat "$tmp/err")"; fi
 if "$bin" analyze -out "$tmp/a" > /dev/null 2> "$tmp/err"; then echo "not ok analyze_needs_curves: accepted"

@@ -31,6 +31,27 @@ for case in "-break_link_strain -0.1|-break_link_strain" "-break_link_strain 0.1
   else echo "not ok fracture_bad_option $opt: $(head -c 300 "$tmp/err" | tr '\n' '|')"; fi
 done
 
+# An avalanche whose re-solve finds no equilibrium: the cut repulsion's force
+# jump, with thresholds low enough that links break before the grips pass it.
+# The run stops, and every file describes the equilibrium before the batch
+# that could not be re-solved: the breaks listed, the broken counts of the
+# last curve row and of fracture.csv, the avalanches' sum and the snapshot's
+# intact lines all agree.
+# shellcheck disable=SC2086
+"$bin" ramp $scene -strain_max 0.05 -strain_step 0.005 -break_link_strain 0.003 -repulsion cut -out "$tmp/stop" > "$tmp/log" 2> "$tmp/err"
+status=$?
+if [ "$status" -ne 0 ] && grep -q "after breaking .* more element(s) over threshold.*the output describes the equilibrium before them" "$tmp/err"; then
+  listed=$(($(wc -l < "$tmp/stop/breaks.csv") - 1))
+  in_curve=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next } { n = $c["broken_links"] + $c["broken_segments"] } END { print n }' "$tmp/stop/curve.csv")
+  in_summary=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next } { print $c["broken_links"] + $c["broken_segments"] }' "$tmp/stop/fracture.csv")
+  in_avalanches=$(awk -F, 'NR > 1 { n += $3 } END { print n + 0 }' "$tmp/stop/avalanches.csv")
+  links=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next } { print $c["broken_links"] }' "$tmp/stop/fracture.csv")
+  segments=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next } { print $c["broken_segments"] }' "$tmp/stop/fracture.csv")
+  lines_ok=$(sed -n 2p "$tmp/stop/broken.vtk" | awk -v l="$links" -v s="$segments" '{ for (i = 1; i <= NF; i++) { if ($(i + 1) ~ /^segments/) g = $i; if ($(i + 1) == "link") k = $i; if ($(i + 1) == "lines") n = $i } print (n == g - s + k - 4 * l) }')
+  if [ "$listed" -gt 0 ] && [ "$listed" -eq "$in_curve" ] && [ "$listed" -eq "$in_summary" ] && [ "$listed" -eq "$in_avalanches" ] && [ "$lines_ok" = 1 ]; then echo "ok fracture_stopped_avalanche_files_agree"
+  else echo "not ok fracture_stopped_avalanche_files_agree: breaks.csv $listed, curve.csv $in_curve, fracture.csv $in_summary, avalanches.csv $in_avalanches, broken.vtk lines agree: $lines_ok"; fi
+else echo "not ok fracture_stopped_avalanche_files_agree: the scene no longer stops in an avalanche (status $status: $(tail -c 200 "$tmp/err")); choose another that does"; fi
+
 # Ensembles: straight through, killed and resumed, on 2 ranks.
 ensemble="ensemble -samples 2 $scene $breaking -stats_strain_bin 0.005 -stats_bootstrap 99 -stats_plots false"
 # shellcheck disable=SC2086

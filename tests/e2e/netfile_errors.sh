@@ -86,6 +86,12 @@ expect_error link_rest_nan        17 'finite number'                 '17s/0.2$/n
 expect_error duplicate_link       18 'duplicate link'                '16s/links 1/links 2/;17p;17s/^1 4/4 1/'
 expect_error missing_link         17 'file ends'                     '16s/links 1/links 2/'
 expect_error trailing_text        18 'unexpected text after'         '$a garbage'
+# Found by make fuzz (tests/fuzz/): a count the rest of the file cannot hold
+# was allocated first (a 13-byte edit asked for gigabytes), more fibrils than
+# nodes were accepted, a NUL byte read as "line longer than 4095 characters".
+expect_error count_beyond_file    4  'nodes 100000000, but the'      '4s/nodes 6/nodes 100000000/'
+expect_error more_fibrils_than_nodes 3 'fibrils 9, more than the 6 nodes' '3s/fibrils 2/fibrils 9/'
+expect_error nul_byte             6  'a NUL byte'                    '6s/^0.5 0.65/0.5\x00 0.65/'
 
 # Nodes of different fibrils at the same point: an error naming them, not a NaN energy.
 sed -e '6s/^0.5 0.65 0.5/0.7 0.65 0.5/' "$good" > "$tmp/coincident.txt"
@@ -98,7 +104,7 @@ else echo "not ok coincident_nodes_error: $(cat "$tmp/err")"; fi
 # A missing file, a bad option: one line naming it, non-zero exit.
 if "$bin" energy -net "$tmp/none.txt" 2> "$tmp/err" >/dev/null; then echo "not ok missing_file: accepted"
 elif grep -q "Cannot open network file $tmp/none.txt" "$tmp/err"; then echo "ok missing_file"; else echo "not ok missing_file: $(cat "$tmp/err")"; fi
-for case in "-link_prob 1.5|-link_prob 1.5" "-fibrils 0|-fibrils 0" "-box 1,2|-box takes three" "-box 1,2,3,4|-box: 4 values given, expected at most 3" "-repulsion soft|-repulsion"; do
+for case in "-link_prob 1.5|-link_prob 1.5" "-fibrils 0|-fibrils 0" "-box 1,2|-box takes three" "-box 1,2,3,4|-box: 4 values given, expected at most 3" "-repulsion soft|-repulsion" "-box 1,abc,3|-box: value 2 of the list, \"abc\", is not a number" "-link_dist 0.3x|-link_dist: Input string 0.3x has no numeric value"; do
   opt=${case%%|*} want=${case#*|}
   # shellcheck disable=SC2086
   if "$bin" generate $opt -net_out "$tmp/x.txt" 2> "$tmp/err" >/dev/null; then echo "not ok bad_option $opt: accepted"

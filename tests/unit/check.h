@@ -27,3 +27,18 @@ static inline PetscBool CheckClose(PetscReal got, PetscReal want, PetscReal tol,
 {
   return (PetscBool)(PetscAbsReal(got - want) <= tol * PetscMax(scale, PETSC_SMALL * PETSC_SMALL));
 }
+
+/* An error handler that keeps the first message of an error (for checks of
+   what a rejected input says) and prints nothing. */
+static char check_message[1024] __attribute__((unused));
+
+static inline PetscErrorCode KeepMessage(MPI_Comm comm, int line, const char *fun, const char *file, PetscErrorCode n, PetscErrorType p, const char *mess, void *ctx)
+{
+  (void)comm;
+  (void)line;
+  (void)fun;
+  (void)file;
+  (void)ctx;
+  if (p == PETSC_ERROR_INITIAL) snprintf(check_message, sizeof(check_message), "%s", mess ? mess : "");
+  return n;
+}

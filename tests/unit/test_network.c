@@ -128,11 +128,78 @@ static PetscErrorCode CheckRoundTrip(void)
   PetscFunctionReturn(0);
 }
 
+/* A rejected file leaves nothing behind (found by make fuzz: the file stayed
+   open and the network allocated, so a long ensemble of bad files ran out of
+   file descriptors): 1500 rejections, more than the usual limit of 1024 open
+   files, then a good file still reads. A count the file cannot hold is refused
+   before anything is allocated for it; a NUL byte is named as such. */
+static PetscErrorCode WriteText(const char path[], const char text[], size_t length)
+{
+  FILE *f;
+
+  PetscFunctionBeginUser;
+  f = fopen(path, "wb");
+  PetscCheck(f, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "cannot write %s", path);
+  PetscCheck(fwrite(text, 1, length, f) == length && !fclose(f), PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "cannot write %s", path);
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode ReadExpectingError(const char path[], const char expected[], PetscBool *ok)
+{
+  FNNetwork      net = (FNNetwork)(uintptr_t)1;
+  PetscErrorCode ierr;
+
+  PetscFunctionBeginUser;
+  check_message[0] = '\0';
+  PetscCall(PetscPushErrorHandler(KeepMessage, NULL));
+  ierr = FNNetworkRead(PETSC_COMM_SELF, path, &net);
+  PetscCall(PetscPopErrorHandler());
+  *ok = (PetscBool)(ierr && !net && strstr(check_message, expected));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode CheckRejectedFiles(void)
+{
+  const char good[] = "# fibrilnet network 1\nbox 2 3 2\nfibrils 2\nnodes 4\n0.5 0.1 1 0 1\n0.5 2.9 1 0 2\n1.5 0.1 1e-400 1 1\n1.5 2.9 1 1 2\nsegments 2\n0 1 2.8\n2 3 2.8\nlinks 0\n";
+  const char bad[]  = "# fibrilnet network 1\nbox 2 3 2\nfibrils 2\nnodes 4\n0.5 0.1 1 0 1\n0.5 2.9 1 0 2\n1.5 0.1 1 1 1\n1.5 2.9 1 1 2\nsegments 2\n0 1 2.8\n2 1 2.8\nlinks 0\n";
+  const char huge[] = "# fibrilnet network 1\nbox 2 3 2\nfibrils 2\nnodes 100000000\n0.5 0.1 1 0 1\n";
+  const char many[] = "# fibrilnet network 1\nbox 2 3 2\nfibrils 9\nnodes 1\n0.5 0.1 1 0 1\n";
+  const char nul[]  = "# fibrilnet network 1\nbox 2 3\0 2\n";
+  char       path[] = "/tmp/fibrilnet-rejected-XXXXXX";
+  PetscBool  all_ok = PETSC_TRUE, ok;
+  FNNetwork  net    = NULL;
+  int        fd;
+
+  PetscFunctionBeginUser;
+  fd = mkstemp(path);
+  PetscCheck(fd >= 0, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "mkstemp failed");
+  close(fd);
+  PetscCall(WriteText(path, bad, sizeof(bad) - 1));
+  for (PetscInt i = 0; i < 1500 && all_ok; i++) PetscCall(ReadExpectingError(path, ":11: the segment joins nodes 2 and 1 of different fibrils", &all_ok));
+  PetscCall(WriteText(path, good, sizeof(good) - 1));
+  PetscCall(FNNetworkRead(PETSC_COMM_SELF, path, &net));
+  CheckReport((PetscBool)(all_ok && net && net->n_nodes == 4 && net->x[8] == 0), "netfile_rejected_leaves_nothing", "after 1500 rejected reads: %s (a tiny coordinate reads as 0: %g)", all_ok ? "the good file was not read" : check_message,
+              net ? (double)net->x[8] : -1.0);
+  PetscCall(FNNetworkDestroy(&net));
+  PetscCall(WriteText(path, huge, sizeof(huge) - 1));
+  PetscCall(ReadExpectingError(path, ":4: nodes 100000000, but the 14 bytes left in the file hold at most 1 such lines", &ok));
+  CheckReport(ok, "netfile_count_beyond_file", "got \"%s\"", check_message);
+  PetscCall(WriteText(path, many, sizeof(many) - 1));
+  PetscCall(ReadExpectingError(path, ":3: fibrils 9, more than the 1 nodes", &ok));
+  CheckReport(ok, "netfile_more_fibrils_than_nodes", "got \"%s\"", check_message);
+  PetscCall(WriteText(path, nul, sizeof(nul) - 1));
+  PetscCall(ReadExpectingError(path, ":2: a NUL byte in the line", &ok));
+  CheckReport(ok, "netfile_nul_byte", "got \"%s\"", check_message);
+  remove(path);
+  PetscFunctionReturn(0);
+}
+
 int main(int argc, char **argv)
 {
   PetscCall(PetscInitialize(&argc, &argv, NULL, NULL));
   PetscCall(CheckGeneration());
   PetscCall(CheckRoundTrip());
+  PetscCall(CheckRejectedFiles());
   PetscCall(PetscOptionsClear(NULL));
   PetscCall(PetscFinalize());
   return 0;

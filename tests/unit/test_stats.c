@@ -13,6 +13,7 @@
    of synthetic curves with known E* and sigma_c, a short curve and an
    excluded one, run twice with identical results, and its files. */
 #include "fibrilnet.h"
+#include <unistd.h>
 #include "check.h"
 #include <math.h>
 #include <sys/stat.h>
@@ -404,6 +405,75 @@ static PetscErrorCode CheckAnalysis(void)
   PetscFunctionReturn(0);
 }
 
+/* A rejected curve file leaves nothing behind and the curves read before as
+   they were (found by make fuzz: the file stayed open and the rows allocated):
+   1500 rejections, more than the usual 1024 open files, then a good file still
+   reads; a tiny number reads as (nearly) 0 instead of "not finite"; a column
+   number past INT_MAX is an error naming the option (it was undefined
+   behaviour in atoi()); a NUL byte is named as such. */
+static PetscErrorCode WriteCurveText(const char path[], const char text[], size_t length)
+{
+  FILE *f;
+
+  PetscFunctionBeginUser;
+  f = fopen(path, "wb");
+  PetscCheck(f, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "cannot write %s", path);
+  PetscCheck(fwrite(text, 1, length, f) == length && !fclose(f), PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "cannot write %s", path);
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode CurvesExpectingError(const char path[], const FNCurveFormat *format, PetscInt *n, FNCurve **curves, const char expected[], PetscBool *ok)
+{
+  const PetscInt n_before = *n;
+  FNCurve *const before   = *curves;
+  PetscErrorCode ierr;
+
+  PetscFunctionBeginUser;
+  check_message[0] = '\0';
+  PetscCall(PetscPushErrorHandler(KeepMessage, NULL));
+  ierr = FNCurvesRead(path, format, n, curves);
+  PetscCall(PetscPopErrorHandler());
+  *ok = (PetscBool)(ierr && *n == n_before && *curves == before && strstr(check_message, expected));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode CheckRejectedCurveFiles(void)
+{
+  const char    good[] = "strain,stress\n0,0\n1e-400,1e-320\n0.01,2\n";
+  const char    bad[]  = "strain,stress\n0,0\n0.01,2\n0.02,2x\n";
+  const char    nul[]  = "strain,stress\n0,0\n0.01,2\0\n";
+  char          path[] = "/tmp/fibrilnet-curves-XXXXXX";
+  FNCurveFormat format;
+  FNCurve      *curves = NULL;
+  PetscInt      n      = 0;
+  PetscBool     all_ok = PETSC_TRUE, ok;
+  int           fd;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMemzero(&format, sizeof(format)));
+  fd = mkstemp(path);
+  PetscCheck(fd >= 0, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "mkstemp failed");
+  close(fd);
+  PetscCall(WriteCurveText(path, good, sizeof(good) - 1));
+  PetscCall(FNCurvesRead(path, &format, &n, &curves));
+  CheckReport((PetscBool)(n == 1 && curves[0].n == 3 && curves[0].strain[1] == 0 && curves[0].stress[1] >= 0 && curves[0].stress[1] < 1e-300), "curves_tiny_numbers_read", "n %d, points %d", (int)n, n ? (int)curves[0].n : 0);
+  PetscCall(WriteCurveText(path, bad, sizeof(bad) - 1));
+  for (PetscInt i = 0; i < 1500 && all_ok; i++) PetscCall(CurvesExpectingError(path, &format, &n, &curves, ":4: expected a number for the stress (column 2), found \"2x\"", &all_ok));
+  PetscCall(WriteCurveText(path, good, sizeof(good) - 1));
+  if (all_ok) PetscCall(FNCurvesRead(path, &format, &n, &curves));
+  CheckReport((PetscBool)(all_ok && n == 2), "curves_rejected_leave_nothing", "after 1500 rejected reads: %s; %d curves", all_ok ? "the good file was not read" : check_message, (int)n);
+  PetscCall(PetscStrncpy(format.strain_column, "99999999999", sizeof(format.strain_column)));
+  PetscCall(CurvesExpectingError(path, &format, &n, &curves, "-strain_column 99999999999: columns are numbered from 1 to", &ok));
+  CheckReport(ok, "curves_column_number_overflow", "got \"%s\"", check_message);
+  format.strain_column[0] = '\0';
+  PetscCall(WriteCurveText(path, nul, sizeof(nul) - 1));
+  PetscCall(CurvesExpectingError(path, &format, &n, &curves, ":3: a NUL byte in the line", &ok));
+  CheckReport(ok, "curves_nul_byte", "got \"%s\"", check_message);
+  PetscCall(FNCurvesDestroy(n, &curves));
+  remove(path);
+  PetscFunctionReturn(0);
+}
+
 int main(int argc, char **argv)
 {
   PetscRandom rng;
@@ -421,6 +491,7 @@ int main(int argc, char **argv)
   PetscCall(CheckCurveBins());
   PetscCall(CheckModulusFit(rng));
   PetscCall(CheckAnalysis());
+  PetscCall(CheckRejectedCurveFiles());
   PetscCall(PetscRandomDestroy(&rng));
   PetscCall(PetscFinalize());
   return 0;

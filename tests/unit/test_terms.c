@@ -383,26 +383,30 @@ static PetscErrorCode CheckContinuity(void)
 {
   FNLinkParameters      link;
   FNRepulsionParameters rep;
+  FNMaterial            material;
   const PetscReal       b = 0.3, delta = 1e-9;
   PetscReal             phi_lo, f_lo, k_lo, phi_hi, f_hi, k_hi, r1, range;
 
   PetscFunctionBeginUser;
   PetscCall(PetscOptionsClear(NULL));
   PetscCall(PetscOptionsSetValue(NULL, "-link_law", "bilinear"));
-  PetscCall(FNLinkParametersFromOptions(&link));
-  r1 = b * (1 + link.strain1);
+  PetscCall(FNMaterialFromOptions(&material));
+  link = material.link;
+  r1   = b * (1 + link.strain1);
   FNLinkPotential(&link, b, r1 - delta, &phi_lo, &f_lo, &k_lo);
   FNLinkPotential(&link, b, r1 + delta, &phi_hi, &f_hi, &k_hi);
   CheckReport((PetscBool)(PetscAbsReal(f_hi - f_lo) <= 2 * delta * link.k2 && PetscAbsReal(phi_hi - phi_lo) <= 2 * delta * f_hi), "bilinear_link_force_continuous_at_strain1", "force %.17g below, %.17g above", (double)f_lo, (double)f_hi);
   CheckReport((PetscBool)(k_lo == link.k1 && k_hi == link.k2), "bilinear_link_stiffness_switches_at_strain1", "stiffness %g below, %g above", (double)k_lo, (double)k_hi);
 
-  PetscCall(FNRepulsionParametersFromOptions(&rep));
+  PetscCall(FNMaterialFromOptions(&material));
+  rep   = material.repulsion;
   range = FNRepulsionRange(&rep);
   FNRepulsionPotential(&rep, range, &phi_lo, &f_lo, &k_lo);
   CheckReport((PetscBool)(PetscAbsReal(phi_lo) <= 1e-14 * rep.epsilon && PetscAbsReal(f_lo) <= 1e-12 * rep.epsilon / rep.sigma), "wca_force_and_energy_vanish_at_cutoff", "phi %g pJ, force %g uN at r = %g", (double)phi_lo, (double)f_lo,
               (double)range);
   PetscCall(PetscOptionsSetValue(NULL, "-repulsion", "cut"));
-  PetscCall(FNRepulsionParametersFromOptions(&rep));
+  PetscCall(FNMaterialFromOptions(&material));
+  rep   = material.repulsion;
   range = FNRepulsionRange(&rep);
   FNRepulsionPotential(&rep, range, &phi_lo, &f_lo, &k_lo);
   CheckReport((PetscBool)(PetscAbsReal(phi_lo) <= 1e-14 * rep.epsilon && CheckClose(-f_lo, 24 * rep.epsilon / rep.sigma, 1e-12, 24 * rep.epsilon / rep.sigma)), "cut_repulsion_energy_continuous_force_jumps",
@@ -410,13 +414,15 @@ static PetscErrorCode CheckContinuity(void)
   /* WCA's curvature jumps by 72 eps / r_c^2 at its cut-off; wca_c2's does not,
      and it stays repulsive (positive energy, force pushing apart) inside. */
   PetscCall(PetscOptionsSetValue(NULL, "-repulsion", "wca"));
-  PetscCall(FNRepulsionParametersFromOptions(&rep));
+  PetscCall(FNMaterialFromOptions(&material));
+  rep   = material.repulsion;
   range = FNRepulsionRange(&rep);
   FNRepulsionPotential(&rep, range, &phi_lo, &f_lo, &k_lo);
   CheckReport((PetscBool)CheckClose(k_lo, 72 * rep.epsilon / (range * range), 1e-12, 72 * rep.epsilon / (range * range)), "wca_curvature_jumps_at_cutoff", "curvature %g N/m at the cut-off, 72 eps/r_c^2 = %g", (double)k_lo,
               (double)(72 * rep.epsilon / (range * range)));
   PetscCall(PetscOptionsSetValue(NULL, "-repulsion", "wca_c2"));
-  PetscCall(FNRepulsionParametersFromOptions(&rep));
+  PetscCall(FNMaterialFromOptions(&material));
+  rep = material.repulsion;
   FNRepulsionPotential(&rep, range, &phi_lo, &f_lo, &k_lo);
   {
     PetscBool repulsive = PETSC_TRUE;

@@ -1,5 +1,6 @@
-/* Material parameters, read from options in one place each, shared by the
-   generator, the energy terms and the LAMMPS export. Units: MPa, µm, pJ, N/m. */
+/* The material (material.h): every material option read and checked here,
+   once per network, and the laws that use it (the repulsion and link
+   potentials). Units: MPa, µm, pJ, N/m. */
 #include "fibrilnet.h"
 
 const char *const FNRepulsionForms[] = {"wca", "cut", "wca_c2", "FNRepulsionForm", "FN_REPULSION_", NULL};
@@ -12,7 +13,7 @@ static PetscErrorCode CheckPositive(const char option[], PetscReal value)
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode FNFibrilMaterialFromOptions(FNFibrilMaterial *m)
+static PetscErrorCode FibrilMaterialFromOptions(FNFibrilMaterial *m)
 {
   PetscFunctionBeginUser;
   PetscOptionsBegin(PETSC_COMM_WORLD, NULL, "Fibril material", NULL);
@@ -29,18 +30,16 @@ PetscErrorCode FNFibrilMaterialFromOptions(FNFibrilMaterial *m)
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode FNFibrilStiffnessFromOptions(FNFibrilStiffness *s)
+/* The stiffnesses default to those of the fibril material m. */
+static PetscErrorCode FibrilStiffnessFromOptions(const FNFibrilMaterial *m, FNFibrilStiffness *s)
 {
-  FNFibrilMaterial m;
-  PetscReal        d2;
+  const PetscReal d2 = m->fibril_diameter * m->fibril_diameter;
 
   PetscFunctionBeginUser;
-  PetscCall(FNFibrilMaterialFromOptions(&m));
-  d2 = m.fibril_diameter * m.fibril_diameter;
   PetscOptionsBegin(PETSC_COMM_WORLD, NULL, "Fibril stiffness (defaults from the material)", NULL);
-  s->k_stretch = PETSC_PI * m.fibril_modulus * d2 / (4 * m.segment_length);
+  s->k_stretch = PETSC_PI * m->fibril_modulus * d2 / (4 * m->segment_length);
   PetscCall(PetscOptionsReal("-k_stretch", "Segment stretching stiffness k_f = pi E d^2/(4a) (N/m = uN/um)", NULL, s->k_stretch, &s->k_stretch, NULL));
-  s->k_bend = 3 * PETSC_PI * m.fibril_modulus * d2 * d2 / (64 * m.segment_length);
+  s->k_bend = 3 * PETSC_PI * m->fibril_modulus * d2 * d2 / (64 * m->segment_length);
   PetscCall(PetscOptionsReal("-k_bend", "Bending constant K = 3 pi E d^4/(64a) of K(1-cos phi) (pJ)", NULL, s->k_bend, &s->k_bend, NULL));
   PetscOptionsEnd();
   PetscCall(CheckPositive("-k_stretch", s->k_stretch));
@@ -48,7 +47,7 @@ PetscErrorCode FNFibrilStiffnessFromOptions(FNFibrilStiffness *s)
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode FNRepulsionParametersFromOptions(FNRepulsionParameters *p)
+static PetscErrorCode RepulsionFromOptions(FNRepulsionParameters *p)
 {
   PetscFunctionBeginUser;
   PetscOptionsBegin(PETSC_COMM_WORLD, NULL, "Repulsion between nodes of different fibrils", NULL);
@@ -88,7 +87,7 @@ void FNRepulsionPotential(const FNRepulsionParameters *p, PetscReal r, PetscReal
   }
 }
 
-PetscErrorCode FNLinkParametersFromOptions(FNLinkParameters *p)
+static PetscErrorCode LinkFromOptions(FNLinkParameters *p)
 {
   PetscFunctionBeginUser;
   PetscOptionsBegin(PETSC_COMM_WORLD, NULL, "Cross-link springs", NULL);
@@ -107,6 +106,16 @@ PetscErrorCode FNLinkParametersFromOptions(FNLinkParameters *p)
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode FNMaterialFromOptions(FNMaterial *material)
+{
+  PetscFunctionBeginUser;
+  PetscCall(FibrilMaterialFromOptions(&material->fibril));
+  PetscCall(FibrilStiffnessFromOptions(&material->fibril, &material->stiffness));
+  PetscCall(RepulsionFromOptions(&material->repulsion));
+  PetscCall(LinkFromOptions(&material->link));
+  PetscFunctionReturn(0);
+}
+
 void FNLinkPotential(const FNLinkParameters *p, PetscReal b, PetscReal r, PetscReal *phi, PetscReal *dphi, PetscReal *d2phi)
 {
   const PetscReal r1 = b * (1 + p->strain1);
@@ -121,13 +130,4 @@ void FNLinkPotential(const FNLinkParameters *p, PetscReal b, PetscReal r, PetscR
     *dphi              = f1 + p->k2 * (r - r1);
     *d2phi             = p->k2;
   }
-}
-
-PetscErrorCode FNSeparation(const PetscReal *x, PetscInt p, PetscInt q, PetscReal d[3], PetscReal *r)
-{
-  PetscFunctionBeginUser;
-  for (PetscInt k = 0; k < 3; k++) d[k] = x[3 * q + k] - x[3 * p + k];
-  *r = PetscSqrtReal(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-  PetscCheck(*r > 0 && !PetscIsInfOrNanReal(*r), PETSC_COMM_SELF, PETSC_ERR_FP, "Nodes %" PetscInt_FMT " and %" PetscInt_FMT " are %g um apart: an element's nodes must be distinct finite points", p, q, (double)*r);
-  PetscFunctionReturn(0);
 }
