@@ -104,9 +104,11 @@ PetscErrorCode FNEquilibriumScatter(FNEquilibrium eq, Vec u);
 PetscErrorCode FNEquilibriumGather(FNEquilibrium eq, const PetscReal *full, Vec u);
 /* |g| at u with the current prescribed positions. */
 PetscErrorCode FNEquilibriumGradientNorm(FNEquilibrium eq, Vec u, PetscReal *gnorm);
-/* Newton from the solution vector to |g| <= rtol g0 (or atol), with scale
-   times the -snes_max_it iterations (a re-solve after breaks may need many). */
-PetscErrorCode FNEquilibriumSolve(FNEquilibrium eq, PetscReal g0, PetscInt scale, FNEquilibriumOutcome *outcome);
+/* Newton from the solution vector to |g| <= rtol g0 (or atol; rtol below
+   -ramp_rtol, e.g. 0, is -ramp_rtol), with scale times the -snes_max_it
+   iterations (a re-solve after breaks may need many). Stalls are accepted
+   within -ramp_stall_rtol of g0 whatever rtol. */
+PetscErrorCode FNEquilibriumSolve(FNEquilibrium eq, PetscReal g0, PetscReal rtol, PetscInt scale, FNEquilibriumOutcome *outcome);
 /* g = the gradient at u (free nodes) with the current prescribed positions. */
 PetscErrorCode FNEquilibriumGradient(FNEquilibrium eq, Vec u, Vec g);
 /* H t = b, H the Hessian at the solution, by CG with the factor the solves

@@ -20,6 +20,7 @@ struct _p_FNEquilibrium {
   FNStability stability; /* NULL: -ramp_stability false */
   Vec         u, v, u_try;
   PetscReal   g0, rtol, atol, stall_rtol;
+  PetscReal   solve_rtol;       /* this solve's: -ramp_rtol or looser */
   PetscReal   checkpoint_gnorm; /* |g| at the last tenth Newton iteration, for the creep test */
   PetscInt    refactor_its, max_escapes;
 };
@@ -126,7 +127,7 @@ static PetscErrorCode Converged(SNES snes, PetscInt it, PetscReal xnorm, PetscRe
   *reason = SNES_CONVERGED_ITERATING;
   if (PetscIsInfOrNanReal(fnorm))
     *reason = SNES_DIVERGED_FNORM_NAN;
-  else if (fnorm <= eq->rtol * eq->g0 || fnorm <= eq->atol)
+  else if (fnorm <= eq->solve_rtol * eq->g0 || fnorm <= eq->atol)
     *reason = SNES_CONVERGED_FNORM_ABS;
   else if (it >= max_it)
     *reason = SNES_DIVERGED_MAX_IT;
@@ -412,14 +413,15 @@ static PetscErrorCode LeaveSaddle(FNEquilibrium eq, PetscBool *moved)
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode FNEquilibriumSolve(FNEquilibrium eq, PetscReal g0, PetscInt scale, FNEquilibriumOutcome *out)
+PetscErrorCode FNEquilibriumSolve(FNEquilibrium eq, PetscReal g0, PetscReal rtol, PetscInt scale, FNEquilibriumOutcome *out)
 {
   SNESLineSearch ls;
   PetscInt       max_it;
 
   PetscFunctionBeginUser;
   PetscCall(PetscMemzero(out, sizeof(*out)));
-  eq->g0 = g0;
+  eq->g0         = g0;
+  eq->solve_rtol = PetscMax(rtol, eq->rtol);
   PetscCall(SNESGetLineSearch(eq->snes, &ls));
   PetscCall(SNESGetTolerances(eq->snes, NULL, NULL, NULL, &max_it, NULL));
   if (scale > 1) PetscCall(SNESSetTolerances(eq->snes, PETSC_DEFAULT, PETSC_DEFAULT, PETSC_DEFAULT, scale * max_it, PETSC_DEFAULT));
@@ -428,7 +430,7 @@ PetscErrorCode FNEquilibriumSolve(FNEquilibrium eq, PetscReal g0, PetscInt scale
     PetscReal lambda;
     PetscBool moved = PETSC_FALSE;
 
-    PetscCall(FNLineSearchStartSolve(ls, 0.1 * eq->rtol * g0));
+    PetscCall(FNLineSearchStartSolve(ls, 0.1 * eq->solve_rtol * g0));
     PetscCall(SNESSolve(eq->snes, NULL, eq->u));
     PetscCall(SNESGetConvergedReason(eq->snes, &out->reason));
     PetscCall(SNESGetIterationNumber(eq->snes, &its));

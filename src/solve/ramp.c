@@ -35,6 +35,7 @@ struct _p_FNRamp {
   PetscInt        n_path;
   PetscInt        easy_its;
   FNRampPredictor predictor;
+  PetscReal       resolve_rtol; /* re-solves inside an avalanche (0: -ramp_rtol) */
 
   FNEquilibrium eq;
   Vec           u; /* the equilibrium solve's unknowns (eq's) */
@@ -110,6 +111,11 @@ static PetscErrorCode ReadOptions(FNRamp ramp)
   ramp->predictor = FN_PREDICTOR_TANGENT;
   PetscCall(PetscOptionsEnum("-ramp_predictor", "First guess at each increment: tangent (du/deps at the last equilibrium, one linear solve) or secant (the last increment's displacement, scaled)", NULL, predictors, (PetscEnum)ramp->predictor,
                              (PetscEnum *)&ramp->predictor, NULL));
+  /* Measured at 400 fibrils to failure: 1.29x faster than 0 (1351 against
+     1913 Newton iterations), the same sigma_c to 5e-8 and work to failure
+     (README, Fracture: what a run to failure costs). */
+  ramp->resolve_rtol = 1e-4;
+  PetscCall(PetscOptionsReal("-break_resolve_rtol", "Re-solves inside an avalanche converge to |g| <= this * g0, only its last state to -ramp_rtol (0: every one to -ramp_rtol)", NULL, ramp->resolve_rtol, &ramp->resolve_rtol, NULL));
   ramp->easy_its = 4;
   PetscCall(PetscOptionsInt("-ramp_easy_its", "An increment solved in at most this many Newton iterations lets the next one grow (below -strain_step, after a cut, any converged one does)", NULL, ramp->easy_its, &ramp->easy_its, NULL));
   PetscOptionsEnd();
@@ -117,6 +123,7 @@ static PetscErrorCode ReadOptions(FNRamp ramp)
   PetscCheck(ramp->n_path > 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-strain_path: expected at least one strain");
   for (PetscInt i = 0; i < ramp->n_path; i++)
     PetscCheck(!PetscIsInfOrNanReal(ramp->path[i]) && PetscAbsReal(ramp->path[i]) < 1, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-strain_path: strain %g is not a strain between -1 and 1", (double)ramp->path[i]);
+  PetscCheck(ramp->resolve_rtol >= 0 && ramp->resolve_rtol < 1, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-break_resolve_rtol %g: expected a number in [0, 1)", (double)ramp->resolve_rtol);
   PetscCheck(ramp->strain_step > 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-strain_step %g: expected a positive increment", (double)ramp->strain_step);
   PetscCheck(ramp->strain_step_max >= ramp->strain_step, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-strain_step_max %g: expected at least -strain_step %g", (double)ramp->strain_step_max, (double)ramp->strain_step);
   PetscCheck(ramp->strain_step_min > 0 && ramp->strain_step_min <= ramp->strain_step, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-strain_step_min %g: expected a positive increment no larger than -strain_step %g", (double)ramp->strain_step_min,
@@ -196,20 +203,27 @@ PetscErrorCode FNRampDestroy(FNRamp *ramp)
   PetscFunctionReturn(0);
 }
 
+/* The stress from the force the moving grip exerts on the network along y,
+   from ramp->gradient (evaluated at the current positions). */
+static PetscReal GripStress(FNRamp ramp)
+{
+  PetscReal force = 0;
+
+  for (PetscInt n = 0; n < ramp->net->n_nodes; n++)
+    if (ramp->net->grip[n] == FN_GRIP_MOVING) force += ramp->gradient[3 * n + 1];
+  return force / ramp->section;
+}
+
 /* The equilibrium at the current strain as a curve row. */
 static PetscErrorCode MakeRow(FNRamp ramp, const FNEquilibriumOutcome *solve, FNRampRow *row)
 {
-  FNEnergy  energy = ramp->energy;
-  PetscReal force  = 0;
+  FNEnergy energy = ramp->energy;
 
   PetscFunctionBeginUser;
   PetscCall(PetscMemzero(row, sizeof(*row)));
   PetscCall(FNEnergyEvaluate(energy, ramp->x, row->term_energy, &row->energy, ramp->gradient));
-  /* The force the moving grip exerts on the network along y. */
-  for (PetscInt n = 0; n < ramp->net->n_nodes; n++)
-    if (ramp->net->grip[n] == FN_GRIP_MOVING) force += ramp->gradient[3 * n + 1];
   row->strain          = ramp->strain;
-  row->stress          = force / ramp->section;
+  row->stress          = GripStress(ramp);
   row->fibril_fraction = FNEnergyFibrilFraction(energy, row->term_energy);
   if (solve) {
     row->newton_its        = solve->newton_its;
@@ -305,11 +319,12 @@ static PetscErrorCode StartIncrement(FNRamp ramp, PetscReal from, PetscReal targ
 }
 
 /* Solves at the prescribed strain from ramp->u with `scale` times the
-   Newton iterations of an increment, counting accepted stalls and saddles. */
-static PetscErrorCode Solve(FNRamp ramp, PetscInt scale, FNEquilibriumOutcome *out)
+   Newton iterations of an increment, to |g| <= rtol g0 (0: -ramp_rtol),
+   counting accepted stalls and saddles. */
+static PetscErrorCode Solve(FNRamp ramp, PetscInt scale, PetscReal rtol, FNEquilibriumOutcome *out)
 {
   PetscFunctionBeginUser;
-  PetscCall(FNEquilibriumSolve(ramp->eq, ramp->g0, scale, out));
+  PetscCall(FNEquilibriumSolve(ramp->eq, ramp->g0, rtol, scale, out));
   if (out->converged && out->stall) {
     ramp->summary.stalls_accepted++;
     ramp->summary.worst_stall = PetscMax(ramp->summary.worst_stall, out->gradient_norm / ramp->g0);
@@ -375,7 +390,10 @@ static PetscErrorCode Avalanche(FNRamp ramp, FNRampRow *row, FNRampMonitor monit
   *failure = NULL;
   /* Released pieces may travel far (under a step cap that only doubles per
      step), and the strain cannot be cut here: re-solves get ten times the
-     iterations of an increment. */
+     iterations of an increment. The states inside the avalanche are solved
+     only to -break_resolve_rtol: what breaks next is judged there (at 1e-4
+     a critical ratio moves by ~1e-6), and only the last is an equilibrium
+     to -ramp_rtol. */
   while (*ratio >= 1 && !*failure) {
     FNEquilibriumOutcome solve;
     PetscInt             n;
@@ -383,7 +401,7 @@ static PetscErrorCode Avalanche(FNRamp ramp, FNRampRow *row, FNRampMonitor monit
     PetscCall(FNFractureBreak(ramp->fracture, ramp->x, ramp->strain, row->stress, batch, &n));
     PetscCall(StartIncrement(ramp, ramp->strain, ramp->strain, ramp->u));
     PetscCall(VecCopy(ramp->u, ramp->u_saved));
-    PetscCall(Solve(ramp, 10, &solve));
+    PetscCall(Solve(ramp, 10, ramp->resolve_rtol, &solve));
     /* A large avalanche can leave Newton stuck (a failed line search near a
        saddle as the crack opens): restart once from where it stopped, with a
        fresh factor. g0 stays the avalanche's. */
@@ -391,7 +409,7 @@ static PetscErrorCode Avalanche(FNRamp ramp, FNRampRow *row, FNRampMonitor monit
       FNEquilibriumOutcome more;
       PetscCall(FNEquilibriumRequestRefactor(ramp->eq));
       PetscCall(PetscInfo(NULL, "Re-solve after breaking %" PetscInt_FMT " stopped (%s, |g|/g0 %g): restarting from its last iterate\n", n, SNESConvergedReasons[solve.reason], (double)(solve.gradient_norm / ramp->g0)));
-      PetscCall(Solve(ramp, 10, &more));
+      PetscCall(Solve(ramp, 10, ramp->resolve_rtol, &more));
       more.newton_its += solve.newton_its;
       more.linear_its += solve.linear_its;
       solve = more;
@@ -416,8 +434,34 @@ static PetscErrorCode Avalanche(FNRamp ramp, FNRampRow *row, FNRampMonitor monit
       break;
     }
     total += n;
-    PetscCall(Accept(ramp, &solve, 0, monitor, ctx, row, failure)); /* progress 0: a re-solve, not a step along the path */
     PetscCall(FNFractureCriticalRatio(ramp->fracture, ramp->x, ratio, NULL, NULL));
+    if (ramp->resolve_rtol > 0) {
+      PetscReal energy, failure_fraction;
+      PetscCall(FNEnergyEvaluate(ramp->energy, ramp->x, NULL, &energy, ramp->gradient));
+      PetscCall(FNFractureGetControl(ramp->fracture, NULL, &failure_fraction));
+      /* The last state of the avalanche (nothing more breaks, or the sample
+         fails there) is an equilibrium, solved on to -ramp_rtol. */
+      if (*ratio < 1 || GripStress(ramp) < failure_fraction * ramp->summary.peak_stress) {
+        FNEquilibriumOutcome tight;
+        PetscCall(VecCopy(ramp->u, ramp->u_trial));
+        PetscCall(Solve(ramp, 10, 0, &tight));
+        solve.newton_its += tight.newton_its;
+        solve.linear_its += tight.linear_its;
+        if (tight.converged) {
+          tight.newton_its = solve.newton_its;
+          tight.linear_its = solve.linear_its;
+          solve            = tight;
+        } else {
+          /* Kept at the loose state (its |g|/g0 is in the row). */
+          PetscCall(PetscInfo(NULL, "The avalanche's last state did not converge past the loose tolerance (%s, |g|/g0 %g): kept at |g|/g0 %g\n", SNESConvergedReasons[tight.reason], (double)(tight.gradient_norm / ramp->g0),
+                              (double)(solve.gradient_norm / ramp->g0)));
+          PetscCall(VecCopy(ramp->u_trial, ramp->u));
+          PetscCall(FNEquilibriumScatter(ramp->eq, ramp->u));
+        }
+        PetscCall(FNFractureCriticalRatio(ramp->fracture, ramp->x, ratio, NULL, NULL));
+      }
+    }
+    PetscCall(Accept(ramp, &solve, 0, monitor, ctx, row, failure)); /* progress 0: a re-solve, not a step along the path */
   }
   if (total) {
     PetscCall(FNFractureRecordAvalanche(ramp->fracture, ramp->strain, stress_before, row->stress, total));
@@ -476,7 +520,7 @@ static PetscErrorCode Increment(FNRamp ramp, Walk *w, PetscReal goal, FNRampMoni
     }
   }
   PetscCall(StartIncrement(ramp, w->strain, target, ramp->u_saved));
-  PetscCall(Solve(ramp, 1, &solve));
+  PetscCall(Solve(ramp, 1, 0, &solve));
   if (!solve.converged) {
     /* Back to the last equilibrium, with a fresh factor and half the step. */
     PetscCall(ReturnToSaved(ramp, w->strain));

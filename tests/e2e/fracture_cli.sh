@@ -31,14 +31,29 @@ for case in "-break_link_strain -0.1|-break_link_strain" "-break_link_strain 0.1
   else echo "not ok fracture_bad_option $opt: $(head -c 300 "$tmp/err" | tr '\n' '|')"; fi
 done
 
-# An avalanche whose re-solve finds no equilibrium: the cut repulsion's force
-# jump, with thresholds low enough that links break before the grips pass it.
-# The run stops, and every file describes the equilibrium before the batch
-# that could not be re-solved: the breaks listed, the broken counts of the
-# last curve row and of fracture.csv, the avalanches' sum and the snapshot's
-# intact lines all agree.
+# Loose re-solves inside avalanches (-break_resolve_rtol): the same breaks in
+# the same avalanches and the same strength (within 1e-4: the next break is
+# located from a state that differs at round-off, anywhere within the
+# location tolerance) as solving every state to -ramp_rtol; the last state
+# of each avalanche, and the one the sample fails at, is still an
+# equilibrium to -ramp_rtol (1e-8).
 # shellcheck disable=SC2086
-"$bin" ramp $scene -strain_max 0.05 -strain_step 0.005 -break_link_strain 0.003 -repulsion cut -out "$tmp/stop" > "$tmp/log" 2> "$tmp/err"
+if "$bin" ramp $scene $breaking -break_resolve_rtol 0 -out "$tmp/tight" > "$tmp/tight.log" 2>&1 && "$bin" ramp $scene $breaking -break_resolve_rtol 1e-4 -out "$tmp/loose" > "$tmp/loose.log" 2>&1; then
+  sigma_tight=$(awk -F, 'NR == 2 { print $2 }' "$tmp/tight/fracture.csv") sigma_loose=$(awk -F, 'NR == 2 { print $2 }' "$tmp/loose/fracture.csv")
+  last_states=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next } NR > 2 && $1 != strain && g > 1e-8 { bad++ } { strain = $1; g = $c["relative_gradient"] } END { if (g > 1e-8) bad++; print bad + 0 }' "$tmp/loose/curve.csv")
+  if cmp -s <(cut -d, -f1-3 "$tmp/tight/breaks.csv") <(cut -d, -f1-3 "$tmp/loose/breaks.csv") && awk -v a="$sigma_tight" -v b="$sigma_loose" 'BEGIN { d = a - b; if (d < 0) d = -d; exit !(d <= 1e-4 * a) }' && [ "$last_states" -eq 0 ]; then echo "ok fracture_loose_resolves_same_breaks_and_strength"
+  else echo "not ok fracture_loose_resolves_same_breaks_and_strength: sigma_c $sigma_tight against $sigma_loose, $last_states avalanche ends above -ramp_rtol, breaks $(cmp <(cut -d, -f1-3 "$tmp/tight/breaks.csv") <(cut -d, -f1-3 "$tmp/loose/breaks.csv") > /dev/null && echo same || echo differ)"; fi
+else echo "not ok fracture_loose_resolves_same_breaks_and_strength: a run failed: $(tail -c 200 "$tmp/loose.log")"; fi
+
+# An avalanche whose re-solve finds no equilibrium: the cut repulsion's force
+# jump, with thresholds low enough that links break before the grips pass it
+# (each re-solve to -ramp_rtol: with the loose ones this scene stops in an
+# increment instead). The run stops, and every file describes the
+# equilibrium before the batch that could not be re-solved: the breaks
+# listed, the broken counts of the last curve row and of fracture.csv, the
+# avalanches' sum and the snapshot's intact lines all agree.
+# shellcheck disable=SC2086
+"$bin" ramp $scene -strain_max 0.05 -strain_step 0.005 -break_link_strain 0.003 -repulsion cut -break_resolve_rtol 0 -out "$tmp/stop" > "$tmp/log" 2> "$tmp/err"
 status=$?
 if [ "$status" -ne 0 ] && grep -q "after breaking .* more element(s) over threshold.*the output describes the equilibrium before them" "$tmp/err"; then
   listed=$(($(wc -l < "$tmp/stop/breaks.csv") - 1))
