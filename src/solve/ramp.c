@@ -337,13 +337,25 @@ static PetscErrorCode Solve(FNRamp ramp, PetscInt scale, PetscReal rtol, FNEquil
   PetscFunctionReturn(0);
 }
 
+/* Whether stress is below -failure_stress_fraction of the peak so far. */
+static PetscErrorCode BelowFailureStress(FNRamp ramp, PetscReal stress, PetscBool *below)
+{
+  PetscReal failure_fraction;
+
+  PetscFunctionBeginUser;
+  PetscCall(FNFractureGetControl(ramp->fracture, NULL, &failure_fraction));
+  *below = (PetscBool)(ramp->summary.peak_stress > 0 && stress < failure_fraction * ramp->summary.peak_stress);
+  PetscFunctionReturn(0);
+}
+
 /* Peak stress, work and failure, after every equilibrium of a run with
    breaking: failed once the stress has fallen below the failure fraction of
    its peak after something broke, or when no cluster joins the grips. */
 static PetscErrorCode UpdateSummary(FNRamp ramp, const FNRampRow *row, PetscBool first, const char **failure)
 {
   FNRampSummary *sum = &ramp->summary;
-  PetscReal      failure_fraction, spanning;
+  PetscReal      spanning;
+  PetscBool      below;
 
   PetscFunctionBeginUser;
   *failure = NULL;
@@ -356,11 +368,21 @@ static PetscErrorCode UpdateSummary(FNRamp ramp, const FNRampRow *row, PetscBool
   if (!ramp->fracture) PetscFunctionReturn(0);
   PetscCall(FNFractureGetCounts(ramp->fracture, &sum->broken_links, &sum->broken_segments));
   if (sum->broken_links + sum->broken_segments == 0) PetscFunctionReturn(0);
-  PetscCall(FNFractureGetControl(ramp->fracture, NULL, &failure_fraction));
-  if (sum->peak_stress > 0 && row->stress < failure_fraction * sum->peak_stress) *failure = "the stress fell below the failure fraction of its peak";
+  PetscCall(BelowFailureStress(ramp, row->stress, &below));
+  if (below) *failure = "the stress fell below the failure fraction of its peak";
   PetscCall(FNNetworkSpanningFraction(ramp->net, &spanning));
   if (spanning == 0) *failure = "no load path is left between the grips";
   if (*failure) sum->failed = PETSC_TRUE;
+  PetscFunctionReturn(0);
+}
+
+/* A row made (MakeRow) of an accepted state: into the summary and the monitor. */
+static PetscErrorCode Emit(FNRamp ramp, PetscReal progress, FNRampMonitor monitor, void *ctx, FNRampRow *row, const char **failure)
+{
+  PetscFunctionBeginUser;
+  row->progress = progress;
+  PetscCall(UpdateSummary(ramp, row, PETSC_FALSE, failure));
+  PetscCall(monitor(ramp, row, ramp->x, ctx));
   PetscFunctionReturn(0);
 }
 
@@ -369,9 +391,7 @@ static PetscErrorCode Accept(FNRamp ramp, const FNEquilibriumOutcome *solve, Pet
 {
   PetscFunctionBeginUser;
   PetscCall(MakeRow(ramp, solve, row));
-  row->progress = progress;
-  PetscCall(UpdateSummary(ramp, row, PETSC_FALSE, failure));
-  PetscCall(monitor(ramp, row, ramp->x, ctx));
+  PetscCall(Emit(ramp, progress, monitor, ctx, row, failure));
   PetscFunctionReturn(0);
 }
 
@@ -435,13 +455,13 @@ static PetscErrorCode Avalanche(FNRamp ramp, FNRampRow *row, FNRampMonitor monit
     }
     total += n;
     PetscCall(FNFractureCriticalRatio(ramp->fracture, ramp->x, ratio, NULL, NULL));
+    PetscCall(MakeRow(ramp, &solve, row));
     if (ramp->resolve_rtol > 0) {
-      PetscReal energy, failure_fraction;
-      PetscCall(FNEnergyEvaluate(ramp->energy, ramp->x, NULL, &energy, ramp->gradient));
-      PetscCall(FNFractureGetControl(ramp->fracture, NULL, &failure_fraction));
+      PetscBool below;
+      PetscCall(BelowFailureStress(ramp, row->stress, &below));
       /* The last state of the avalanche (nothing more breaks, or the sample
          fails there) is an equilibrium, solved on to -ramp_rtol. */
-      if (*ratio < 1 || GripStress(ramp) < failure_fraction * ramp->summary.peak_stress) {
+      if (*ratio < 1 || below) {
         FNEquilibriumOutcome tight;
         PetscCall(VecCopy(ramp->u, ramp->u_trial));
         PetscCall(Solve(ramp, 10, 0, &tight));
@@ -459,9 +479,10 @@ static PetscErrorCode Avalanche(FNRamp ramp, FNRampRow *row, FNRampMonitor monit
           PetscCall(FNEquilibriumScatter(ramp->eq, ramp->u));
         }
         PetscCall(FNFractureCriticalRatio(ramp->fracture, ramp->x, ratio, NULL, NULL));
+        PetscCall(MakeRow(ramp, &solve, row));
       }
     }
-    PetscCall(Accept(ramp, &solve, 0, monitor, ctx, row, failure)); /* progress 0: a re-solve, not a step along the path */
+    PetscCall(Emit(ramp, 0, monitor, ctx, row, failure)); /* progress 0: a re-solve, not a step along the path */
   }
   if (total) {
     PetscCall(FNFractureRecordAvalanche(ramp->fracture, ramp->strain, stress_before, row->stress, total));
@@ -584,6 +605,15 @@ static PetscErrorCode Increment(FNRamp ramp, Walk *w, PetscReal goal, FNRampMoni
   PetscFunctionReturn(0);
 }
 
+/* The strain travelled along the whole path, from 0. */
+static PetscReal PathLength(FNRamp ramp)
+{
+  PetscReal length = 0;
+
+  for (PetscInt i = 0; i < ramp->n_path; i++) length += PetscAbsReal(ramp->path[i] - (i ? ramp->path[i - 1] : 0));
+  return length;
+}
+
 PetscErrorCode FNRampRun(FNRamp ramp, FNRampMonitor monitor, void *ctx, PetscBool *completed, const char **message)
 {
   Walk           *w           = &ramp->walk;
@@ -597,8 +627,8 @@ PetscErrorCode FNRampRun(FNRamp ramp, FNRampMonitor monitor, void *ctx, PetscBoo
   if (!ramp->resumed) {
     FNRampRow row;
     PetscCall(PetscMemzero(w, sizeof(*w)));
-    w->step = ramp->strain_step;
-    for (PetscInt i = 0; i < ramp->n_path; i++) w->path_length += PetscAbsReal(ramp->path[i] - (i ? ramp->path[i - 1] : 0));
+    w->step          = ramp->strain_step;
+    w->path_length   = PathLength(ramp);
     ramp->path_index = 0;
     ramp->t_start    = MPI_Wtime();
     PetscCall(PetscMemzero(&ramp->summary, sizeof(ramp->summary)));
@@ -726,9 +756,8 @@ PetscErrorCode FNRampLoad(FNRamp ramp, FILE *f, const char path[])
   PetscCall(LoadVector(f, path, "u_previous", ramp->u_previous));
   PetscCall(LoadVector(f, path, "tangent", ramp->tangent));
   if (ramp->fracture) PetscCall(FNFractureLoad(ramp->fracture, f, path));
-  ramp->walk             = s.walk;
-  ramp->walk.path_length = 0; /* of this run's path, which may have been extended */
-  for (PetscInt i = 0; i < ramp->n_path; i++) ramp->walk.path_length += PetscAbsReal(ramp->path[i] - (i ? ramp->path[i - 1] : 0));
+  ramp->walk                  = s.walk;
+  ramp->walk.path_length      = PathLength(ramp); /* of this run's path, which may have been extended */
   ramp->path_index            = s.path_index;
   ramp->factorizations_before = s.factorizations;
   ramp->g0                    = s.g0;
