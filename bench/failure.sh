@@ -48,15 +48,34 @@ row() {
     }' "$dir/curve.csv" "$dir/fracture.csv"
 }
 
+# costs NAME: seconds per equilibrium by kind, from the curve's seconds: an
+# increment that lands on a break (a re-solve follows it) carries the
+# rejected solves that located it; re-solves before and after the peak.
+costs() {
+  awk -F, -v name="$1" '
+    NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
+    { t[NR] = $c["seconds"]; s[NR] = $1; st[NR] = $2; n = NR; if ($2 > peak) { peak = $2; at = NR } }
+    END {
+      for (i = 3; i <= n; i++) {
+        dt = t[i] - t[i - 1]
+        if (s[i] != s[i - 1]) { if (i < n && s[i + 1] == s[i]) { lb++; tlb += dt } else { pi++; tpi += dt } }
+        else if (i <= at) { rb++; trb += dt } else { ra++; tra += dt }
+      }
+      printf "%-10s s/increment %.2f (%d), s/increment onto a break %.2f (%d), s/re-solve to the peak %.2f (%d), after it %.2f (%d)\n", name, pi ? tpi / pi : 0, pi, lb ? tlb / lb : 0, lb, rb ? trb / rb : 0, rb, ra ? tra / ra : 0, ra
+    }' "$out/$1/curve.csv"
+}
+
 echo "sample: $*"
 printf "%-10s %9s %9s %6s %7s %7s %7s %6s %7s %6s %12s %s\n" run wall_s peak_s incr resolve newton cg factor breaks aval sigma_c_MPa end
 run this "$bin" "$@"
 row this
+costs this
 # peak_seconds NAME: when the run reached its peak stress (curve.csv seconds).
 peak_seconds() { awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next } $2 > p { p = $2; t = $c["seconds"] } END { print t }' "$out/$1/curve.csv"; }
 if [ -n "${BASELINE:-}" ]; then
   run baseline "$BASELINE" "$@"
   row baseline
+  costs baseline
   printf "baseline / this, wall time: %.2f\n" "$(echo "$(cat "$out/baseline/wall") / $(cat "$out/this/wall")" | bc -l)"
   printf "baseline / this, peak time: %.2f\n" "$(echo "$(peak_seconds baseline) / $(peak_seconds this)" | bc -l)"
 fi

@@ -73,10 +73,14 @@ PetscErrorCode FNFractureCreate(FNNetwork net, FNFracture *fracture_out)
   PetscFunctionBeginUser;
   *fracture_out = NULL;
   PetscCall(PetscNew(&f));
-  f->net              = net;
-  f->rule             = FN_BREAK_ALL;
-  f->link_measure     = FN_LINK_STRAIN_SPRING;
-  f->locate_rtol      = 1e-3;
+  f->net          = net;
+  f->rule         = FN_BREAK_ALL;
+  f->link_measure = FN_LINK_STRAIN_SPRING;
+  /* A located break lands above its threshold by up to the tolerance, which
+     biases sigma_c up by about 0.4 % at 1e-2 (400 fibrils): a twentieth of
+     the spread between samples (CV 9.8 %), for 18 % less time to the peak
+     than 1e-3 (README, Fracture: what a run to failure costs). */
+  f->locate_rtol      = 1e-2;
   f->failure_fraction = 0.1;
   PetscOptionsBegin(PETSC_COMM_WORLD, NULL, "Fracture (breaking is off unless a threshold is given)", NULL);
   PetscCall(PetscOptionsBool("-fracture", "Break elements over their thresholds (false: ignore the -break_* thresholds, e.g. those of an options file)", NULL, on, &on, NULL));

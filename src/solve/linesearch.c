@@ -282,7 +282,7 @@ static PetscErrorCode Apply(SNESLineSearch ls)
     PetscCall(SNESLineSearchSetNorms(ls, xnorm, gnorm, lambda * ynorm));
   }
   PetscCall(SNESLineSearchSetLambda(ls, lambda));
-  PetscCall(PetscInfo(ls, "step %g, |g| %g -> %g, energy change %g\n", (double)lambda, (double)fnorm, (double)gnorm, (double)(E1 - E0)));
+  PetscCall(PetscInfo(ls, "step %g%s, |g| %g -> %g, energy change %g; next cap %g um\n", (double)lambda, capped ? " (capped)" : "", (double)fnorm, (double)gnorm, (double)(E1 - E0), (double)fn->cap));
   PetscCall(SNESLineSearchSetReason(ls, SNES_LINESEARCH_SUCCEEDED));
   PetscFunctionReturn(0);
 }

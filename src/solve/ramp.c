@@ -111,10 +111,11 @@ static PetscErrorCode ReadOptions(FNRamp ramp)
   ramp->predictor = FN_PREDICTOR_TANGENT;
   PetscCall(PetscOptionsEnum("-ramp_predictor", "First guess at each increment: tangent (du/deps at the last equilibrium, one linear solve) or secant (the last increment's displacement, scaled)", NULL, predictors, (PetscEnum)ramp->predictor,
                              (PetscEnum *)&ramp->predictor, NULL));
-  /* Measured at 400 fibrils to failure: 1.29x faster than 0 (1351 against
-     1913 Newton iterations), the same sigma_c to 5e-8 and work to failure
-     (README, Fracture: what a run to failure costs). */
-  ramp->resolve_rtol = 1e-4;
+  /* Measured at 400 fibrils to failure: 1e-4 1.29x faster than 0 (1351
+     against 1913 Newton iterations), the same sigma_c to 5e-8; the crack
+     alone 1e-2 a third of 1e-4's time, the same work to failure, 0.8 % more
+     breaks (README, Fracture: what a run to failure costs). */
+  ramp->resolve_rtol = 1e-2;
   PetscCall(PetscOptionsReal("-break_resolve_rtol", "Re-solves inside an avalanche converge to |g| <= this * g0, only its last state to -ramp_rtol (0: every one to -ramp_rtol)", NULL, ramp->resolve_rtol, &ramp->resolve_rtol, NULL));
   ramp->easy_its = 4;
   PetscCall(PetscOptionsInt("-ramp_easy_its", "An increment solved in at most this many Newton iterations lets the next one grow (below -strain_step, after a cut, any converged one does)", NULL, ramp->easy_its, &ramp->easy_its, NULL));
@@ -337,14 +338,14 @@ static PetscErrorCode Solve(FNRamp ramp, PetscInt scale, PetscReal rtol, FNEquil
   PetscFunctionReturn(0);
 }
 
-/* Whether stress is below -failure_stress_fraction of the peak so far. */
-static PetscErrorCode BelowFailureStress(FNRamp ramp, PetscReal stress, PetscBool *below)
+/* Whether stress is below `margin` times -failure_stress_fraction of the peak so far. */
+static PetscErrorCode BelowFailureStress(FNRamp ramp, PetscReal stress, PetscReal margin, PetscBool *below)
 {
   PetscReal failure_fraction;
 
   PetscFunctionBeginUser;
   PetscCall(FNFractureGetControl(ramp->fracture, NULL, &failure_fraction));
-  *below = (PetscBool)(ramp->summary.peak_stress > 0 && stress < failure_fraction * ramp->summary.peak_stress);
+  *below = (PetscBool)(ramp->summary.peak_stress > 0 && stress < margin * failure_fraction * ramp->summary.peak_stress);
   PetscFunctionReturn(0);
 }
 
@@ -368,7 +369,7 @@ static PetscErrorCode UpdateSummary(FNRamp ramp, const FNRampRow *row, PetscBool
   if (!ramp->fracture) PetscFunctionReturn(0);
   PetscCall(FNFractureGetCounts(ramp->fracture, &sum->broken_links, &sum->broken_segments));
   if (sum->broken_links + sum->broken_segments == 0) PetscFunctionReturn(0);
-  PetscCall(BelowFailureStress(ramp, row->stress, &below));
+  PetscCall(BelowFailureStress(ramp, row->stress, 1, &below));
   if (below) *failure = "the stress fell below the failure fraction of its peak";
   PetscCall(FNNetworkSpanningFraction(ramp->net, &spanning));
   if (spanning == 0) *failure = "no load path is left between the grips";
@@ -411,9 +412,9 @@ static PetscErrorCode Avalanche(FNRamp ramp, FNRampRow *row, FNRampMonitor monit
   /* Released pieces may travel far (under a step cap that only doubles per
      step), and the strain cannot be cut here: re-solves get ten times the
      iterations of an increment. The states inside the avalanche are solved
-     only to -break_resolve_rtol: what breaks next is judged there (at 1e-4
-     a critical ratio moves by ~1e-6), and only the last is an equilibrium
-     to -ramp_rtol. */
+     only to -break_resolve_rtol: what breaks next is judged there (an
+     element within that solve's error of its threshold may break a re-solve
+     earlier or later), and only the last is an equilibrium to -ramp_rtol. */
   while (*ratio >= 1 && !*failure) {
     FNEquilibriumOutcome solve;
     PetscInt             n;
@@ -457,11 +458,16 @@ static PetscErrorCode Avalanche(FNRamp ramp, FNRampRow *row, FNRampMonitor monit
     PetscCall(FNFractureCriticalRatio(ramp->fracture, ramp->x, ratio, NULL, NULL));
     PetscCall(MakeRow(ramp, &solve, row));
     if (ramp->resolve_rtol > 0) {
-      PetscBool below;
-      PetscCall(BelowFailureStress(ramp, row->stress, &below));
+      PetscBool below, clearly_below;
+      PetscCall(BelowFailureStress(ramp, row->stress, 1, &below));
+      PetscCall(BelowFailureStress(ramp, row->stress, 0.9, &clearly_below));
       /* The last state of the avalanche (nothing more breaks, or the sample
-         fails there) is an equilibrium, solved on to -ramp_rtol. */
-      if (*ratio < 1 || below) {
+         fails there) is an equilibrium, solved on to -ramp_rtol, unless its
+         stress is clearly (10 %) below the failure stress: that state ends
+         the run whatever the tighter solve gives, and there the detached
+         pieces make the tighter solve cost as much as a tenth of the run (56
+         Newton iterations at 400 fibrils) for a row past failure. */
+      if ((*ratio < 1 || below) && !clearly_below) {
         FNEquilibriumOutcome tight;
         PetscCall(VecCopy(ramp->u, ramp->u_trial));
         PetscCall(Solve(ramp, 10, 0, &tight));

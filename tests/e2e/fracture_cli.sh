@@ -31,18 +31,23 @@ for case in "-break_link_strain -0.1|-break_link_strain" "-break_link_strain 0.1
   else echo "not ok fracture_bad_option $opt: $(head -c 300 "$tmp/err" | tr '\n' '|')"; fi
 done
 
-# Loose re-solves inside avalanches (-break_resolve_rtol): the same breaks in
-# the same avalanches and the same strength (within 1e-4: the next break is
-# located from a state that differs at round-off, anywhere within the
-# location tolerance) as solving every state to -ramp_rtol; the last state
-# of each avalanche, and the one the sample fails at, is still an
-# equilibrium to -ramp_rtol (1e-8).
+# Loose re-solves inside avalanches (-break_resolve_rtol, default 1e-2)
+# against every state solved to -ramp_rtol: the same strength and work to
+# failure (within 1e-4), nearly the same broken elements (at most 2 % of
+# them differ: an element within the loose solve's error of its threshold
+# can break in the avalanche before or after, or not at all), and the last
+# state of each avalanche, and the one the sample fails at (here near the
+# failure stress), is still an equilibrium to -ramp_rtol (1e-8).
 # shellcheck disable=SC2086
-if "$bin" ramp $scene $breaking -break_resolve_rtol 0 -out "$tmp/tight" > "$tmp/tight.log" 2>&1 && "$bin" ramp $scene $breaking -break_resolve_rtol 1e-4 -out "$tmp/loose" > "$tmp/loose.log" 2>&1; then
-  sigma_tight=$(awk -F, 'NR == 2 { print $2 }' "$tmp/tight/fracture.csv") sigma_loose=$(awk -F, 'NR == 2 { print $2 }' "$tmp/loose/fracture.csv")
+if "$bin" ramp $scene $breaking -break_resolve_rtol 0 -out "$tmp/tight" > "$tmp/tight.log" 2>&1 && "$bin" ramp $scene $breaking -out "$tmp/loose" > "$tmp/loose.log" 2>&1; then
+  read -r sigma_tight work_tight < <(awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i } NR == 2 { print $c["peak_stress_MPa"], $c["work_to_failure_MJ_per_m3"] }' "$tmp/tight/fracture.csv")
+  read -r sigma_loose work_loose < <(awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i } NR == 2 { print $c["peak_stress_MPa"], $c["work_to_failure_MJ_per_m3"] }' "$tmp/loose/fracture.csv")
   last_states=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next } NR > 2 && $1 != strain && g > 1e-8 { bad++ } { strain = $1; g = $c["relative_gradient"] } END { if (g > 1e-8) bad++; print bad + 0 }' "$tmp/loose/curve.csv")
-  if cmp -s <(cut -d, -f1-3 "$tmp/tight/breaks.csv") <(cut -d, -f1-3 "$tmp/loose/breaks.csv") && awk -v a="$sigma_tight" -v b="$sigma_loose" 'BEGIN { d = a - b; if (d < 0) d = -d; exit !(d <= 1e-4 * a) }' && [ "$last_states" -eq 0 ]; then echo "ok fracture_loose_resolves_same_breaks_and_strength"
-  else echo "not ok fracture_loose_resolves_same_breaks_and_strength: sigma_c $sigma_tight against $sigma_loose, $last_states avalanche ends above -ramp_rtol, breaks $(cmp <(cut -d, -f1-3 "$tmp/tight/breaks.csv") <(cut -d, -f1-3 "$tmp/loose/breaks.csv") > /dev/null && echo same || echo differ)"; fi
+  # Broken elements (kind, element) in one run and not the other, against all of the tight run's.
+  differ=$(comm -3 <(cut -d, -f2,3 "$tmp/tight/breaks.csv" | sed 1d | sort) <(cut -d, -f2,3 "$tmp/loose/breaks.csv" | sed 1d | sort) | wc -l)
+  breaks=$(($(wc -l < "$tmp/tight/breaks.csv") - 1))
+  if awk -v a="$sigma_tight" -v b="$sigma_loose" -v w="$work_tight" -v v="$work_loose" -v d="$differ" -v n="$breaks" 'function off(x, y) { return (x > y ? x - y : y - x) / x } BEGIN { exit !(off(a, b) <= 1e-4 && off(w, v) <= 1e-4 && n > 0 && d <= 0.02 * n) }' && [ "$last_states" -eq 0 ]; then echo "ok fracture_loose_resolves_same_breaks_and_strength"
+  else echo "not ok fracture_loose_resolves_same_breaks_and_strength: sigma_c $sigma_tight against $sigma_loose, work $work_tight against $work_loose, $differ of $breaks broken elements differ, $last_states avalanche ends above -ramp_rtol"; fi
 else echo "not ok fracture_loose_resolves_same_breaks_and_strength: a run failed: $(tail -c 200 "$tmp/loose.log")"; fi
 
 # An avalanche whose re-solve finds no equilibrium: the cut repulsion's force

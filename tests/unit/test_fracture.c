@@ -42,10 +42,11 @@ static void FirstBreak(const Record *rec, PetscInt *before, PetscInt *after)
     }
 }
 
-/* One chain, weakest-first: a single segment breaks, at the threshold strain. */
+/* One chain, weakest-first: a single segment breaks, at the threshold strain
+   (located to 1e-3 here, tighter than the default, to check the location). */
 static PetscErrorCode CheckSingleChain(void)
 {
-  const char *const options[] = {"-strain_max", "0.05", "-strain_step", "0.004", "-break_fibril_strain", "0.01", "-break_rule", "weakest", NULL};
+  const char *const options[] = {"-strain_max", "0.05", "-strain_step", "0.004", "-break_fibril_strain", "0.01", "-break_rule", "weakest", "-break_locate_rtol", "1e-3", NULL};
   FNNetwork         net;
   Record            rec = {0};
   PetscBool         completed;
@@ -61,8 +62,10 @@ static PetscErrorCode CheckSingleChain(void)
   CheckReport((PetscBool)(rec.summary.peak_strain >= 0.01 && rec.summary.peak_strain <= 0.01 * (1 + 1e-3)), "single_chain_breaks_at_threshold_strain", "peak at strain %.8g, threshold 0.01", (double)rec.summary.peak_strain);
   CheckReport(CheckClose(rec.summary.peak_stress, ChainStress(net, 1, rec.summary.peak_strain), 1e-6, rec.summary.peak_stress), "single_chain_strength_analytic", "sigma_c %g MPa, k_f e a / A = %g", (double)rec.summary.peak_stress,
               (double)ChainStress(net, 1, rec.summary.peak_strain));
-  CheckReport((PetscBool)(after > 0 && PetscAbsReal(rec.row[after].stress) < 1e-9 && rec.row[after].strain == rec.row[before].strain), "single_chain_stress_drops_to_zero", "stress after the break %g MPa",
-              after > 0 ? (double)rec.row[after].stress : -1.0);
+  /* The state after the break ends the run far below the failure stress, so
+     it is solved only to -break_resolve_rtol (1e-2): zero to that. */
+  CheckReport((PetscBool)(after > 0 && PetscAbsReal(rec.row[after].stress) < 1e-3 * rec.summary.peak_stress && rec.row[after].strain == rec.row[before].strain), "single_chain_stress_drops_to_zero", "stress after the break %g MPa (peak %g)",
+              after > 0 ? (double)rec.row[after].stress : -1.0, (double)rec.summary.peak_stress);
   PetscCall(FNNetworkDestroy(&net));
   PetscFunctionReturn(0);
 }
@@ -71,7 +74,7 @@ static PetscErrorCode CheckSingleChain(void)
    stress drops by one chain's load, then the other breaks. */
 static PetscErrorCode CheckTwoChains(void)
 {
-  const char *const options[]     = {"-strain_max", "0.05", "-strain_step", "0.004", "-break_fibril_strain", "1", NULL};
+  const char *const options[]     = {"-strain_max", "0.05", "-strain_step", "0.004", "-break_fibril_strain", "1", "-break_locate_rtol", "1e-3", NULL};
   PetscReal         thresholds[3] = {0.01, 0.02, 0};
   FNNetwork         net;
   Record            rec = {0};
@@ -93,8 +96,8 @@ static PetscErrorCode CheckTwoChains(void)
                           CheckClose(rec.row[before].stress, ChainStress(net, 2, rec.row[before].strain), 1e-6, rec.row[before].stress)),
               "two_chains_stress_drop_analytic", "stress %g -> %g MPa, one chain carries %g", after > 0 ? (double)rec.row[before].stress : -1.0, after > 0 ? (double)rec.row[after].stress : -1.0,
               after > 0 ? (double)ChainStress(net, 1, rec.row[before].strain) : -1.0);
-  CheckReport((PetscBool)(second > 0 && rec.row[second - 1].strain >= 0.02 && rec.row[second - 1].strain <= 0.02 * (1 + 1e-3) && PetscAbsReal(rec.row[second].stress) < 1e-9), "two_chains_stronger_breaks_second_at_its_threshold",
-              "second break at strain %g, stress after %g", second > 0 ? (double)rec.row[second - 1].strain : -1.0, second > 0 ? (double)rec.row[second].stress : -1.0);
+  CheckReport((PetscBool)(second > 0 && rec.row[second - 1].strain >= 0.02 && rec.row[second - 1].strain <= 0.02 * (1 + 1e-3) && PetscAbsReal(rec.row[second].stress) < 1e-3 * rec.summary.peak_stress),
+              "two_chains_stronger_breaks_second_at_its_threshold", "second break at strain %g, stress after %g", second > 0 ? (double)rec.row[second - 1].strain : -1.0, second > 0 ? (double)rec.row[second].stress : -1.0);
   PetscCall(FNNetworkDestroy(&net));
   PetscFunctionReturn(0);
 }
@@ -102,7 +105,7 @@ static PetscErrorCode CheckTwoChains(void)
 /* Three chains of equal thresholds: all go in one avalanche at the threshold. */
 static PetscErrorCode CheckOneAvalanche(void)
 {
-  const char *const options[] = {"-strain_max", "0.05", "-strain_step", "0.004", "-break_fibril_strain", "0.01", NULL};
+  const char *const options[] = {"-strain_max", "0.05", "-strain_step", "0.004", "-break_fibril_strain", "0.01", "-break_locate_rtol", "1e-3", NULL};
   FNNetwork         net;
   Record            rec = {0};
   PetscBool         completed;
