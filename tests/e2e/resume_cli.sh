@@ -3,10 +3,11 @@
 # mid-way and resumed from its last checkpoint, and one stopped by SIGINT and
 # resumed, each give the uninterrupted run's breaks (the same elements in the
 # same avalanches) and its curve: the same rows, strains within 1e-5 and
-# stresses within 1e-4 of the peak. (Not bit for bit: the resumed run builds
-# its contact lists and factor afresh, so its solves differ at round-off, and
-# a located break lands anywhere within the location tolerance, 1e-4 of the
-# increment, moving the stress by E times that.) A finished run leaves no checkpoint; a checkpoint of another network,
+# stresses within 1e-4 of the peak (1e-3 for the states inside avalanches,
+# solved only to -break_resolve_rtol). (Not bit for bit: the resumed run
+# builds its contact lists and factor afresh, so its solves differ at
+# round-off, and a located break lands anywhere within the location
+# tolerance, moving the stress by E times that.) A finished run leaves no checkpoint; a checkpoint of another network,
 # a truncated one, other thresholds are refused in one line.
 # Output: "ok NAME" / "not ok NAME: why".
 set -u
@@ -39,13 +40,18 @@ interrupt() {
 same_as_uninterrupted() {
   local name=$1 why=""
   cmp -s <(cut -d, -f1-3 "$tmp/full/breaks.csv") <(cut -d, -f1-3 "$tmp/$name/breaks.csv") || why="breaks differ: $(diff <(cut -d, -f1-3 "$tmp/full/breaks.csv") <(cut -d, -f1-3 "$tmp/$name/breaks.csv") | head -3 | tr '\n' '|')"
-  [ -z "$why" ] && why=$(paste -d, <(cut -d, -f1,2 "$tmp/full/curve.csv") <(cut -d, -f1,2 "$tmp/$name/curve.csv") | awk -F, -v rows_a="$(wc -l < "$tmp/full/curve.csv")" -v rows_b="$(wc -l < "$tmp/$name/curve.csv")" '
-    NR == 1 { next }
-    { d = $2 - $4; if (d < 0) d = -d; if (d > worst) worst = d; e = $1 - $3; if (e < 0) e = -e; if (e > worst_strain) worst_strain = e; if ($2 > peak) peak = $2 }
+  # Row by row: strain, stress and |g|/g0 of each run (columns by name).
+  [ -z "$why" ] && why=$(awk -F, -v rows_b="$(wc -l < "$tmp/$name/curve.csv")" '
+    FNR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
+    NR == FNR { strain[FNR] = $1; stress[FNR] = $2; loose[FNR] = $c["relative_gradient"] > 1e-7; rows_a = FNR; if ($2 > peak) peak = $2; next }
+    {
+      d = $2 - stress[FNR]; if (d < 0) d = -d; e = $1 - strain[FNR]; if (e < 0) e = -e
+      if (loose[FNR] && d > worst_loose) worst_loose = d; if (!loose[FNR] && d > worst) worst = d; if (e > worst_strain) worst_strain = e
+    }
     END {
       if (rows_a != rows_b) print rows_b - 1 " rows against " rows_a - 1
-      else if (worst > 1e-4 * peak || worst_strain > 1e-5) print "stress differs by " worst " MPa, strain by " worst_strain
-    }')
+      else if (worst > 1e-4 * peak || worst_loose > 1e-3 * peak || worst_strain > 1e-5) print "stress differs by " worst " MPa (" worst_loose " inside avalanches), strain by " worst_strain
+    }' "$tmp/full/curve.csv" "$tmp/$name/curve.csv")
   if [ -z "$why" ]; then echo "ok $name"; else echo "not ok $name: $why"; fi
 }
 
