@@ -84,6 +84,7 @@ typedef struct {
   PetscBool           stall;  /* converged: a stall accepted within -ramp_stall_rtol */
   PetscInt            newton_its, linear_its;
   PetscReal           gradient_norm;    /* |g| at the end (µN) */
+  PetscBool           checked;          /* the lowest curvature was computed */
   PetscReal           lowest_curvature; /* N/m; 0 when not checked */
   PetscBool           saddle;           /* the lowest curvature is negative: left as a saddle */
   PetscInt            escapes;          /* saddles left along their negative curvature */

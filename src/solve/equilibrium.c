@@ -450,8 +450,13 @@ PetscErrorCode FNEquilibriumSolve(FNEquilibrium eq, PetscReal g0, PetscReal rtol
       PetscCall(DescribeResidual(eq, out->stuck, sizeof(out->stuck)));
       break;
     }
-    if (!eq->stability) break;
+    /* A solve looser than -ramp_rtol is a state inside an avalanche, which
+       breaks further and is solved again, or is solved on to -ramp_rtol and
+       checked then: at 1500 fibrils a check costs about 1.5 s against a
+       re-solve's 5-10 s. */
+    if (!eq->stability || eq->solve_rtol > eq->rtol) break;
     PetscCall(LowestCurvature(eq, &lambda));
+    out->checked          = PETSC_TRUE;
     out->lowest_curvature = lambda;
     /* A Rayleigh quotient below -1e-8 N/m, far beyond the round-off of vᵀHv
        (~1e-12 N/m here), is a direction of negative curvature: a saddle.

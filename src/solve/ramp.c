@@ -333,7 +333,7 @@ static PetscErrorCode Solve(FNRamp ramp, PetscInt scale, PetscReal rtol, FNEquil
   if (out->converged) {
     ramp->summary.saddles_left += out->escapes;
     if (out->saddle) ramp->summary.saddles_kept++;
-    ramp->summary.lowest_curvature = PetscMin(ramp->summary.lowest_curvature, out->lowest_curvature);
+    if (out->checked) ramp->summary.lowest_curvature = PetscMin(ramp->summary.lowest_curvature, out->lowest_curvature);
   }
   PetscFunctionReturn(0);
 }

@@ -63,8 +63,9 @@ static PetscErrorCode CheckSingleChain(void)
   CheckReport(CheckClose(rec.summary.peak_stress, ChainStress(net, 1, rec.summary.peak_strain), 1e-6, rec.summary.peak_stress), "single_chain_strength_analytic", "sigma_c %g MPa, k_f e a / A = %g", (double)rec.summary.peak_stress,
               (double)ChainStress(net, 1, rec.summary.peak_strain));
   /* The state after the break ends the run far below the failure stress, so
-     it is solved only to -break_resolve_rtol (1e-2): zero to that. */
-  CheckReport((PetscBool)(after > 0 && PetscAbsReal(rec.row[after].stress) < 1e-3 * rec.summary.peak_stress && rec.row[after].strain == rec.row[before].strain), "single_chain_stress_drops_to_zero", "stress after the break %g MPa (peak %g)",
+     it is solved only to -break_resolve_rtol (|g| <= 1e-2 g0, g0 at least
+     a nominal increment's): zero to about that fraction of the peak. */
+  CheckReport((PetscBool)(after > 0 && PetscAbsReal(rec.row[after].stress) < 2e-2 * rec.summary.peak_stress && rec.row[after].strain == rec.row[before].strain), "single_chain_stress_drops_to_zero", "stress after the break %g MPa (peak %g)",
               after > 0 ? (double)rec.row[after].stress : -1.0, (double)rec.summary.peak_stress);
   PetscCall(FNNetworkDestroy(&net));
   PetscFunctionReturn(0);
@@ -96,7 +97,7 @@ static PetscErrorCode CheckTwoChains(void)
                           CheckClose(rec.row[before].stress, ChainStress(net, 2, rec.row[before].strain), 1e-6, rec.row[before].stress)),
               "two_chains_stress_drop_analytic", "stress %g -> %g MPa, one chain carries %g", after > 0 ? (double)rec.row[before].stress : -1.0, after > 0 ? (double)rec.row[after].stress : -1.0,
               after > 0 ? (double)ChainStress(net, 1, rec.row[before].strain) : -1.0);
-  CheckReport((PetscBool)(second > 0 && rec.row[second - 1].strain >= 0.02 && rec.row[second - 1].strain <= 0.02 * (1 + 1e-3) && PetscAbsReal(rec.row[second].stress) < 1e-3 * rec.summary.peak_stress),
+  CheckReport((PetscBool)(second > 0 && rec.row[second - 1].strain >= 0.02 && rec.row[second - 1].strain <= 0.02 * (1 + 1e-3) && PetscAbsReal(rec.row[second].stress) < 2e-2 * rec.summary.peak_stress),
               "two_chains_stronger_breaks_second_at_its_threshold", "second break at strain %g, stress after %g", second > 0 ? (double)rec.row[second - 1].strain : -1.0, second > 0 ? (double)rec.row[second].stress : -1.0);
   PetscCall(FNNetworkDestroy(&net));
   PetscFunctionReturn(0);
