@@ -54,7 +54,7 @@ row() {
 costs() {
   awk -F, -v name="$1" '
     NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
-    { t[NR] = $c["seconds"]; s[NR] = $1; st[NR] = $2; n = NR; if ($2 > peak) { peak = $2; at = NR } }
+    { t[NR] = $c["seconds"]; s[NR] = $1; n = NR; if ($2 > peak) { peak = $2; at = NR } }
     END {
       for (i = 3; i <= n; i++) {
         dt = t[i] - t[i - 1]

@@ -77,9 +77,10 @@ PetscErrorCode FNFractureCreate(FNNetwork net, FNFracture *fracture_out)
   f->rule         = FN_BREAK_ALL;
   f->link_measure = FN_LINK_STRAIN_SPRING;
   /* A located break lands above its threshold by up to the tolerance, which
-     biases sigma_c up by about 0.4 % at 1e-2 (400 fibrils): a twentieth of
-     the spread between samples (CV 9.8 %), for 18 % less time to the peak
-     than 1e-3 (README, Fracture: what a run to failure costs). */
+     biases sigma_c up by about 0.4 % at 1e-2 (400 fibrils): a twenty-fourth
+     of the standard deviation between samples (CV 9.8 %), for 18 % less
+     time to the peak than 1e-3 (README, Fracture: what a run to failure
+     costs). */
   f->locate_rtol      = 1e-2;
   f->failure_fraction = 0.1;
   PetscOptionsBegin(PETSC_COMM_WORLD, NULL, "Fracture (breaking is off unless a threshold is given)", NULL);
