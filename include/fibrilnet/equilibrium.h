@@ -108,7 +108,9 @@ PetscErrorCode FNEquilibriumGradientNorm(FNEquilibrium eq, Vec u, PetscReal *gno
 /* Newton from the solution vector to |g| <= rtol g0 (or atol; rtol below
    -ramp_rtol, e.g. 0, is -ramp_rtol), with scale times the -snes_max_it
    iterations (a re-solve after breaks may need many). Stalls are accepted
-   within -ramp_stall_rtol of g0 whatever rtol. */
+   within -ramp_stall_rtol of g0 whatever rtol. Only a solve to -ramp_rtol
+   is checked to be a minimum (-ramp_stability; outcome->checked): a looser
+   one is a state inside an avalanche, solved again. */
 PetscErrorCode FNEquilibriumSolve(FNEquilibrium eq, PetscReal g0, PetscReal rtol, PetscInt scale, FNEquilibriumOutcome *outcome);
 /* g = the gradient at u (free nodes) with the current prescribed positions. */
 PetscErrorCode FNEquilibriumGradient(FNEquilibrium eq, Vec u, Vec g);

@@ -4,10 +4,10 @@
    by CG preconditioned with a lagged CHOLMOD factor (solve/cholmod.c) of the
    Hessian's element-wise convex part, which stays positive definite where
    the Hessian is not; the line search "fibrilnet" (solve/linesearch.c)
-   relaxes the few nodes a step leaves its quadratic model with. A converged
-   state is then checked to be a minimum: the lowest curvature of the
-   Hessian (solve/stability.c); at a saddle the state is moved along its
-   negative curvature and solved again. */
+   relaxes the few nodes a step leaves its quadratic model with. A state
+   converged to -ramp_rtol is then checked to be a minimum: the lowest
+   curvature of the Hessian (solve/stability.c); at a saddle the state is
+   moved along its negative curvature and solved again. */
 #include "fibrilnet.h"
 
 struct _p_FNEquilibrium {
