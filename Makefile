@@ -34,9 +34,21 @@ SOURCES  := $(filter-out src/cli/main.c,$(wildcard src/*/*.c))
 OBJECTS  := $(SOURCES:%.c=$(BUILD)/%.o)
 TESTS    := $(patsubst tests/unit/%.c,$(BUILD)/tests/%,$(wildcard tests/unit/test_*.c))
 BENCHES  := $(patsubst bench/%.c,$(BUILD)/bench/%,$(wildcard bench/*.c))
-HEADERS  := $(wildcard include/*.h include/fibrilnet/*.h)
+HEADERS  := $(wildcard include/*.h include/fibrilnet/*.h src/*/*.h)
 
 all: $(BIN)/fibrilnet $(TESTS) $(BENCHES)
+
+# The source revision, recorded in every run's options.txt and checkpoint:
+# build_id.h is rewritten only when it changes, so only build.c recompiles.
+REVISION := $(shell git describe --always --dirty --abbrev=12 2>/dev/null || echo unknown)
+$(BUILD)/build_id.h: FORCE
+	@mkdir -p $(BUILD)
+	@echo '#define FN_BUILD_REVISION "$(REVISION)"' > $@.new
+	@cmp -s $@.new $@ && rm $@.new || mv $@.new $@
+$(BUILD)/src/util/build.o: $(BUILD)/build_id.h
+$(BUILD)/src/util/build.o: CFLAGS += -I$(BUILD)
+FORCE:
+.PHONY: FORCE
 
 $(BUILD)/%.o: %.c $(HEADERS)
 	@mkdir -p $(dir $@)
@@ -60,7 +72,7 @@ $(BUILD)/bench/%: bench/%.c $(BUILD)/libfibrilnet.a $(HEADERS)
 test: all
 	@$(TESTENV) tests/run
 
-FORMATTED := $(wildcard src/*/*.c include/*.h include/fibrilnet/*.h tests/unit/*.c tests/unit/*.h bench/*.c)
+FORMATTED := $(wildcard src/*/*.c src/*/*.h include/*.h include/fibrilnet/*.h tests/unit/*.c tests/unit/*.h bench/*.c)
 format:
 	clang-format -i $(FORMATTED)
 

@@ -25,6 +25,15 @@ typedef struct {
   Mat       H, H_convex;                 /* the Hessian and its element-wise convex part */
   PetscInt  pattern_builds;              /* how often the pattern was (re)built */
 
+  /* The elements as FNEnergyKeep() found them (those the solver's factor was
+     computed from): node rows, the elements of each term whose elements
+     change (the contact list), the broken flags. */
+  struct {
+    PetscInt  *row_start, *column, capacity; /* capacity: of column */
+    PetscInt  *element[FN_MAX_TERMS], n_elements[FN_MAX_TERMS], element_capacity[FN_MAX_TERMS];
+    PetscBool *segment_broken, *link_broken, *bend_broken;
+  } kept;
+
   /* A region (FNEnergySetRegion()): per node whether it is in it, and per
      term the elements that touch it. */
   PetscBool *in_region;
@@ -52,6 +61,24 @@ PetscErrorCode FNEnergyHessian(FNEnergy energy, const PetscReal *x, Mat *H);
 /* The same pattern filled with each element's positive semidefinite part:
    positive semidefinite, and definite where every free node is held. */
 PetscErrorCode FNEnergyConvexHessian(FNEnergy energy, const PetscReal *x, Mat *P);
+/* The same over the elements and pattern as they are, the contact list not
+   refreshed at x (between FNEnergySwapKept() calls: the kept elements). */
+PetscErrorCode FNEnergyConvexHessianAsIs(FNEnergy energy, const PetscReal *x, Mat *P);
+/* Keeps a copy of the elements as they are now (node rows, the terms'
+   state, the broken flags): the solver keeps those its factor was computed
+   from, to compute it again on resuming. */
+PetscErrorCode FNEnergyKeep(FNEnergy energy);
+/* Exchanges the elements and the kept copy; called twice, back as before.
+   The Mats take the rows installed (their pattern changes only where the
+   rows differ). */
+PetscErrorCode FNEnergySwapKept(FNEnergy energy);
+/* The energy's state beyond the network as checkpoint records (util.h):
+   the Hessian's pattern (grown since the start, so a function of the run's
+   history), the terms' own (the contact list) and the kept copy (where it
+   differs); read back into an energy created from the same network and
+   options, after what is broken. */
+PetscErrorCode FNEnergySave(FNEnergy energy, FILE *f);
+PetscErrorCode FNEnergyLoad(FNEnergy energy, FILE *f, const char path[]);
 /* Restricts every evaluation (energy, gradient, Hessian) to the elements
    that touch the n given free nodes (free-node indices), until called with
    n = 0. Energy differences under moves of those nodes alone are then the

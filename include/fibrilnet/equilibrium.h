@@ -6,6 +6,7 @@
 #pragma once
 #include <petsc.h>
 #include "fibrilnet/energy.h"
+#include "fibrilnet/util.h"
 
 /* A PCSHELL holding a CHOLMOD Cholesky factor of the operator (+ β I). The
    factor is kept (lagged) across Newton iterations and increments and redone
@@ -29,6 +30,26 @@ PetscErrorCode FNCholmodHasFactor(FNCholmod chol, PetscBool *has);
 PetscErrorCode FNCholmodApply(FNCholmod chol, Vec b, Vec x);
 /* Factorisations done, time in them (s), the shift of the current factor. */
 PetscErrorCode FNCholmodGetStats(FNCholmod chol, PetscInt *factorizations, PetscReal *seconds, PetscReal *shift);
+/* BLAS threads during a factorisation unless -cholmod_factor_threads says
+   otherwise: a constant, so that a run's numbers do not depend on the rank
+   count or the machine. */
+#define FN_CHOLMOD_FACTOR_THREADS 2
+/* What a checkpoint keeps of the factor: the lagging rule's counters, the
+   shift, and whether a factor exists (the matrix it was computed from is
+   the caller's to keep). */
+FN_CHECKPOINT_STRUCTS_BEGIN
+typedef struct {
+  PetscReal shift;
+  PetscInt  factorizations, solves_since, its_since, factor_threads;
+  PetscBool refactor, has_factor;
+} FNCholmodState;
+FN_CHECKPOINT_STRUCTS_END
+PetscErrorCode FNCholmodGetState(FNCholmod chol, FNCholmodState *state);
+/* Back to a saved state: with a factor, P (the matrix that factor was
+   computed from, assembled again) is analysed and factored with exactly the
+   saved shift, which gives the same factor bit for bit (same matrix,
+   ordering and thread count). */
+PetscErrorCode FNCholmodRestore(FNCholmod chol, Mat P, const FNCholmodState *state);
 
 /* Local relaxation (nonlinear elimination): the energy minimised over a
    region of free nodes while every other node is held. */
@@ -76,6 +97,10 @@ PetscErrorCode                 FNStabilityCreate(FNCholmod chol, FNStability *st
 PetscErrorCode                 FNStabilityDestroy(FNStability *stability);
 /* *lambda (N/m, per unit displacement) and its eigenvector v (may be NULL). */
 PetscErrorCode FNStabilityLowest(FNStability stability, Mat H, PetscReal *lambda, Vec v, PetscInt *its);
+/* The eigenvector the next call starts from, as a checkpoint record, and
+   back (H: a Hessian of the same size). */
+PetscErrorCode FNStabilitySave(FNStability stability, FILE *f);
+PetscErrorCode FNStabilityLoad(FNStability stability, Mat H, FILE *f, const char path[]);
 
 /* The outcome of one equilibrium solve. */
 typedef struct {
@@ -120,6 +145,14 @@ PetscErrorCode FNEquilibriumGradient(FNEquilibrium eq, Vec u, Vec g);
 PetscErrorCode FNEquilibriumTangentSolve(FNEquilibrium eq, Vec b, Vec t, PetscReal rtol);
 /* The next solve starts with a fresh factor. */
 PetscErrorCode FNEquilibriumRequestRefactor(FNEquilibrium eq);
+/* The solver's state as checkpoint records (util.h): the factor's counters
+   and shift and the positions it was computed at, LOBPCG's last vector. */
+PetscErrorCode FNEquilibriumSave(FNEquilibrium eq, FILE *f);
+/* Back into a solver created from the same network and options, after the
+   energy's state (FNEnergyLoad) and what is broken: the factor in use is
+   computed again from its positions and the elements the energy kept, bit
+   for bit. Overwrites the shared positions x: the caller sets them again. */
+PetscErrorCode FNEquilibriumLoad(FNEquilibrium eq, FILE *f, const char path[]);
 /* Factorisations so far (0 without the CHOLMOD preconditioner), and the
    line search's relaxations tried, accepted and their iterations. */
 PetscErrorCode FNEquilibriumGetStats(FNEquilibrium eq, PetscInt *factorizations, PetscInt *relaxations, PetscInt *relaxations_accepted, PetscInt *relax_its);

@@ -6,19 +6,23 @@
 #include "fibrilnet/energy.h"
 #include "fibrilnet/equilibrium.h"
 #include "fibrilnet/fracture.h"
+#include "fibrilnet/util.h"
 
-/* One row of the stress-strain curve: an equilibrium state. */
+/* One row of the stress-strain curve: an equilibrium state. Rows and the
+   summary go whole into checkpoints: no padding. */
+FN_CHECKPOINT_STRUCTS_BEGIN
 typedef struct {
-  PetscReal strain, stress;            /* -, MPa */
-  PetscReal term_energy[FN_MAX_TERMS]; /* pJ, in the energy's term order */
-  PetscReal energy;                    /* pJ */
-  PetscReal fibril_fraction;           /* of the elastic energy, in fibrils */
-  PetscInt  newton_its, linear_its, factorizations;
+  PetscReal strain, stress;                   /* -, MPa */
+  PetscReal term_energy[FN_MAX_TERMS];        /* pJ, in the energy's term order */
+  PetscReal energy;                           /* pJ */
+  PetscReal fibril_fraction;                  /* of the elastic energy, in fibrils */
   PetscReal gradient_norm, relative_gradient; /* µN; |g| / g0 of the increment */
   PetscReal seconds;                          /* since the ramp started */
   PetscReal progress;                         /* fraction of the strain path done */
-  PetscInt  broken_links, broken_segments;    /* so far, when breaking is on */
   PetscReal lowest_curvature;                 /* N/m: the Hessian's lowest eigenvalue found (0: not checked) */
+  PetscInt  newton_its, linear_its, factorizations;
+  PetscInt  broken_links, broken_segments; /* so far, when breaking is on */
+  PetscInt  zero;                          /* keeps the struct free of padding */
 } FNRampRow;
 
 /* What a run to failure reports (the peak and work over every row so far). */
@@ -30,12 +34,14 @@ typedef struct {
   /* equilibria accepted where Newton stalled within -ramp_stall_rtol, and the
      largest |g|/g0 among them */
   PetscInt  stalls_accepted;
+  PetscInt  zero; /* keeps the struct free of padding */
   PetscReal worst_stall;
   /* saddles left along their negative curvature, equilibria kept although
      their lowest curvature stayed negative, and the lowest curvature of all */
   PetscInt  saddles_left, saddles_kept;
   PetscReal lowest_curvature;
 } FNRampSummary;
+FN_CHECKPOINT_STRUCTS_END
 
 typedef struct _p_FNRamp *FNRamp;
 /* Reads the ramp's options (-strain_max, -strain_step, -ramp_rtol, ...) and
@@ -53,13 +59,16 @@ PetscErrorCode FNRampRun(FNRamp ramp, FNRampMonitor monitor, void *ctx, PetscBoo
 typedef PetscErrorCode (*FNRampResumePoint)(FNRamp ramp, void *ctx, PetscBool *stop);
 PetscErrorCode FNRampSetResumePoint(FNRamp ramp, FNRampResumePoint resume_point, void *ctx);
 /* The state at a resume point as checkpoint records (util.h): the walk
-   along the path, the unknowns, the predictor, the summary, the fracture.
-   The curve rows so far are the caller's to save. */
+   along the path, the unknowns, the predictor, the summary, the fracture,
+   the energy's (pattern, contact list) and the solver's (the factor's
+   positions, counters and shift; LOBPCG's last vector). Saving changes
+   nothing in the run; it holds no clock. The curve rows so far are the
+   caller's to save. */
 PetscErrorCode FNRampSave(FNRamp ramp, FILE *f);
 /* Into a ramp created from the same network and options, before FNRampRun,
-   which then continues from that state (the first row it hands on is the
-   one after it). */
-PetscErrorCode FNRampLoad(FNRamp ramp, FILE *f, const char path[]);
+   which then continues from that state as the saved run did (the first row
+   it hands on is the one after it); seconds: the run's time so far. */
+PetscErrorCode FNRampLoad(FNRamp ramp, FILE *f, const char path[], PetscReal seconds);
 /* Strains the ramp must land on exactly (observables, snapshots). */
 PetscErrorCode FNRampSetStops(FNRamp ramp, PetscInt n, const PetscReal strains[]);
 PetscErrorCode FNRampDestroy(FNRamp *ramp);

@@ -46,6 +46,13 @@ typedef struct {
      [0, 1], per node) so that step (3 per node, all nodes) times the scales
      keeps the term's elements out of their steep part. */
   PetscErrorCode (*limit_step)(FNTerm term, const PetscReal *x, const PetscReal *step, PetscReal *scale);
+  /* Optional, for terms whose elements are a function of more than the
+     network (the repulsion's contact list, of the positions it was built
+     at): that state (n_state reals) copied out, and the elements built
+     again from such a copy. Such a term keeps its elements in increasing
+     order of their node tuples. */
+  PetscErrorCode (*get_state)(FNTerm term, PetscReal *state);
+  PetscErrorCode (*set_state)(FNTerm term, const PetscReal *state);
 } FNTermOps;
 
 /* What a term's energy belongs to: the fibrils (stretching, bending), the
@@ -57,7 +64,8 @@ struct _p_FNTerm {
   FNTermRole role;
   FNTermOps  ops;
   FNNetwork  net;
-  PetscInt   npe; /* nodes per element */
+  PetscInt   npe;     /* nodes per element */
+  PetscInt   n_state; /* reals of state (ops.get_state), 0 for none */
   PetscInt   n_elements;
   PetscInt  *element; /* npe node indices per element */
   PetscBool  owns_elements;

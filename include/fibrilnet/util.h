@@ -28,6 +28,22 @@ PetscErrorCode FNOptionsCheckRealList(const char name[]);
    is one of PETSc's conversion errors ("Input string abc has no numeric value"). */
 void FNOptionsNameInMessage(const char message[], char out[], size_t size);
 
+/* FNV-1a, 64 bits, over n bytes, continuing from hash (FN_HASH_START to
+   begin): fingerprints of what a checkpoint must match. */
+#define FN_HASH_START 14695981039346656037ULL
+static inline uint64_t FNHashBytes(uint64_t hash, const void *data, size_t n)
+{
+  const unsigned char *byte = (const unsigned char *)data;
+  for (size_t i = 0; i < n; i++) hash = (hash ^ byte[i]) * 1099511628211ULL;
+  return hash;
+}
+
+/* Structs written whole into checkpoints are defined between these two:
+   padding is an error there, so a checkpoint holds no uninitialised bytes
+   and two checkpoints of one state are byte-identical. */
+#define FN_CHECKPOINT_STRUCTS_BEGIN _Pragma("GCC diagnostic push") _Pragma("GCC diagnostic error \"-Wpadded\"")
+#define FN_CHECKPOINT_STRUCTS_END   _Pragma("GCC diagnostic pop")
+
 /* Tagged binary records (a checkpoint's sections): a tag of up to 15
    characters, the element size and count, then the elements as bytes. Files
    are read back only by the same build (sizes are checked, not converted). */
@@ -38,3 +54,9 @@ PetscErrorCode FNRecordRead(FILE *f, const char path[], const char tag[], size_t
 /* The same for a record of any count up to max_count, allocated here
    (PetscFree it; NULL when the count is 0). */
 PetscErrorCode FNRecordReadAlloc(FILE *f, const char path[], const char tag[], size_t size, PetscInt max_count, PetscInt *count, void *data);
+
+/* This build's source revision (git describe when it was built, "-dirty"
+   with uncommitted changes; "unknown" outside a git checkout), and one line
+   naming it with its compiler and numerical libraries. */
+const char    *FNBuildRevision(void);
+PetscErrorCode FNBuildDescribe(char text[], size_t size);

@@ -106,7 +106,7 @@ static PetscErrorCode PrepareSample(const Variation *v, PetscInt seed0, PetscInt
   r->index = i;
   r->seed  = seed0 + i;
   PetscCall(PetscRandomCreate(PETSC_COMM_SELF, &rng));
-  PetscCall(PetscRandomSetType(rng, PETSCRAND48));
+  PetscCall(PetscRandomSetType(rng, PETSCRANDER48));
   PetscCall(PetscRandomSetSeed(rng, (unsigned long)r->seed + 2000003UL));
   PetscCall(PetscRandomSeed(rng));
   PetscCall(LogNormalFactor(rng, v->link_prob_cv, &f_prob));

@@ -22,9 +22,13 @@ static const Command commands[] = {
     {"analyze", FNCommandAnalyze, "statistics of stress-strain curves (-curves FILE,...): E*, sigma_c, Weibull, regression, plots in -out DIR"},
 };
 
-/* OpenBLAS's own threads busy-wait beside CHOLMOD's many small BLAS calls
-   (measured here: most of the run in system time, several times slower), so
-   they are off unless OPENBLAS_NUM_THREADS asks for them. Weak: any BLAS links. */
+/* Outside the factorisation (solve/cholmod.c, -cholmod_factor_threads) BLAS
+   runs on one thread, whatever OPENBLAS_NUM_THREADS or OMP_NUM_THREADS say:
+   OpenBLAS splits dot products, norms and symv across its threads, which
+   changes their rounding (a run's numbers would depend on the environment),
+   and its threads busy-wait beside CHOLMOD's many small BLAS calls (measured
+   here: most of the run in system time, several times slower). Weak: any
+   BLAS links. */
 extern void openblas_set_num_threads(int) __attribute__((weak));
 
 /* Bad input is reported as one line on stderr; -fn_traceback gives PETSc's full trace. */
@@ -104,7 +108,7 @@ int main(int argc, char **argv)
   argv[1] = argv[0];
   argc--;
   argv++;
-  if (openblas_set_num_threads && !getenv("OPENBLAS_NUM_THREADS")) openblas_set_num_threads(1);
+  if (openblas_set_num_threads) openblas_set_num_threads(1);
   /* SLEPc (the stability check's eigensolver) initialises PETSc too. */
   ierr = SlepcInitialize(&argc, &argv, NULL, help);
   if (ierr) return 1;

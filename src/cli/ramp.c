@@ -8,9 +8,10 @@
 #include "fibrilnet.h"
 #include <errno.h>
 #include <signal.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
-#define CHECKPOINT_VERSION 1
+#define CHECKPOINT_VERSION 2
 
 typedef struct {
   char       dir[PETSC_MAX_PATH_LEN];
@@ -94,7 +95,7 @@ static PetscErrorCode Monitor(FNRamp ramp, const FNRampRow *row, const PetscReal
     PetscCall(PetscFree(out->rows));
     out->rows = grown;
   }
-  out->rows[out->n_rows++] = *row;
+  PetscCall(PetscArraycpy(&out->rows[out->n_rows++], row, 1));
   PetscCall(PetscSNPrintf(path, sizeof(path), "%s/curve.csv", out->dir));
   PetscCall(FNFileWrite(path, WriteCurve, out));
   if (out->fracture && row->broken_links + row->broken_segments != out->n_written) {
@@ -141,10 +142,13 @@ static void NoteStopSignal(int sig)
   (void)!write(STDERR_FILENO, note, sizeof(note) - 1);
 }
 
+FN_CHECKPOINT_STRUCTS_BEGIN
 typedef struct {
   PetscInt version, n_nodes, n_links, n_segments;
   uint64_t fingerprint;
+  char     revision[40]; /* of the build that wrote it */
 } CheckpointHeader;
+FN_CHECKPOINT_STRUCTS_END
 
 typedef struct {
   RampOutput *out;
@@ -160,24 +164,34 @@ static PetscErrorCode FillHeader(FNNetwork net, CheckpointHeader *h)
   h->n_links    = net->n_links;
   h->n_segments = net->n_segments;
   PetscCall(FNNetworkFingerprint(net, &h->fingerprint));
+  PetscCall(PetscStrncpy(h->revision, FNBuildRevision(), sizeof(h->revision)));
   PetscFunctionReturn(0);
 }
 
+/* The rows go in without their clock (seconds is 0 there; a resumed run
+   reads it from curve.csv), so two checkpoints of one state are
+   byte-identical. */
 static PetscErrorCode WriteCheckpoint(FILE *f, const void *ctx)
 {
   const CheckpointContext *c = (const CheckpointContext *)ctx;
   CheckpointHeader         h;
+  FNRampRow               *rows;
 
   PetscFunctionBeginUser;
   PetscCall(FillHeader(c->out->net, &h));
   PetscCall(FNRecordWrite(f, "fibrilnet_ckpt", sizeof(h), 1, &h));
+  PetscCall(PetscMalloc1(c->out->n_rows, &rows));
+  PetscCall(PetscArraycpy(rows, c->out->rows, c->out->n_rows));
+  for (PetscInt r = 0; r < c->out->n_rows; r++) rows[r].seconds = 0;
+  PetscCall(FNRecordWrite(f, "curve_rows", sizeof(FNRampRow), c->out->n_rows, rows));
+  PetscCall(PetscFree(rows));
   PetscCall(FNRampSave(c->ramp, f));
-  PetscCall(FNRecordWrite(f, "curve_rows", sizeof(FNRampRow), c->out->n_rows, c->out->rows));
   PetscFunctionReturn(0);
 }
 
 /* At each resume point: a checkpoint when the interval has passed or a
-   signal asked to stop, and then the stop. */
+   signal asked to stop, and then the stop. The clock decides only when a
+   file is written: saving changes nothing in the run. */
 static PetscErrorCode ResumePoint(FNRamp ramp, void *ctx, PetscBool *stop)
 {
   RampOutput          *out = (RampOutput *)ctx;
@@ -188,12 +202,46 @@ static PetscErrorCode ResumePoint(FNRamp ramp, void *ctx, PetscBool *stop)
   if (*stop || (out->checkpoint_interval >= 0 && now - out->last_checkpoint >= out->checkpoint_interval)) {
     CheckpointContext c = {out, ramp};
     char              path[PETSC_MAX_PATH_LEN];
+    struct stat       written;
     PetscCall(PetscSNPrintf(path, sizeof(path), "%s/checkpoint.bin", out->dir));
     PetscCall(FNFileWrite(path, WriteCheckpoint, &c));
     out->last_checkpoint = MPI_Wtime();
     out->checkpoints++;
-    PetscCall(PetscInfo(NULL, "Checkpoint %" PetscInt_FMT " written to %s at strain %g\n", out->checkpoints, path, (double)out->rows[out->n_rows - 1].strain));
+    PetscCall(PetscInfo(NULL, "Checkpoint %" PetscInt_FMT " written to %s at strain %g: %.3f MB in %.3f s\n", out->checkpoints, path, (double)out->rows[out->n_rows - 1].strain, stat(path, &written) ? 0.0 : written.st_size / 1e6,
+                        (double)(out->last_checkpoint - now)));
   }
+  PetscFunctionReturn(0);
+}
+
+/* The seconds column of the first n rows of dir/curve.csv (the run's own
+   clock, which the checkpoint does not hold) into rows; rows it cannot read
+   keep 0. */
+static PetscErrorCode ReadSeconds(const char dir[], PetscInt n, FNRampRow rows[])
+{
+  char     path[PETSC_MAX_PATH_LEN], line[8192];
+  FILE    *f;
+  PetscInt column = -1, r = 0;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscSNPrintf(path, sizeof(path), "%s/curve.csv", dir));
+  f = fopen(path, "r");
+  if (!f) PetscFunctionReturn(0);
+  if (fgets(line, sizeof(line), f)) {
+    PetscInt k = 0;
+    for (char *name = strtok(line, ",\n"); name; name = strtok(NULL, ",\n"), k++)
+      if (!strcmp(name, "seconds")) column = k;
+  }
+  while (column >= 0 && r < n && fgets(line, sizeof(line), f)) {
+    const char *field = line;
+    char       *end;
+    double      value;
+    for (PetscInt k = 0; k < column && field; k++) field = (field = strchr(field, ',')) ? field + 1 : NULL;
+    if (!field) break;
+    value = strtod(field, &end);
+    if (end == field || !(value >= 0)) break;
+    rows[r++].seconds = value;
+  }
+  (void)fclose(f);
   PetscFunctionReturn(0);
 }
 
@@ -210,7 +258,7 @@ static PetscErrorCode LoadCheckpoint(RampOutput *out, FNRamp ramp, const char di
   PetscFunctionBeginUser;
   PetscCall(PetscSNPrintf(path, sizeof(path), "%s/checkpoint.bin", dir));
   f = fopen(path, "rb");
-  PetscCheck(f, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "-resume %s: cannot open %s: %s (a run that finished leaves no checkpoint)", dir, path, strerror(errno));
+  PetscCheck(f, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "-resume %s: cannot open %s: %s (a run that finished, or one stopped before its first checkpoint, leaves no checkpoint)", dir, path, strerror(errno));
   PetscCall(FillHeader(out->net, &expected));
   ierr = FNRecordRead(f, path, "fibrilnet_ckpt", sizeof(saved), 1, &saved);
   if (!ierr && saved.version != CHECKPOINT_VERSION)
@@ -220,9 +268,13 @@ static PetscErrorCode LoadCheckpoint(RampOutput *out, FNRamp ramp, const char di
                       "%s: written for another network (%" PetscInt_FMT " nodes, %" PetscInt_FMT " links, %" PetscInt_FMT " segments; this one has %" PetscInt_FMT ", %" PetscInt_FMT ", %" PetscInt_FMT "%s): resume with the run's network options",
                       path, saved.n_nodes, saved.n_links, saved.n_segments, expected.n_nodes, expected.n_links, expected.n_segments,
                       saved.n_nodes == expected.n_nodes && saved.n_links == expected.n_links && saved.n_segments == expected.n_segments ? ", but other positions or topology" : "");
-  if (!ierr) ierr = FNRampLoad(ramp, f, path);
+  if (!ierr && strncmp(saved.revision, expected.revision, sizeof(saved.revision)))
+    ierr = PetscFPrintf(PETSC_COMM_WORLD, PETSC_STDERR, "fibrilnet: warning: %s was written by build %.40s, this is %s: the resumed run equals the uninterrupted one only within the solver's tolerance\n", path, saved.revision, expected.revision);
+  /* The rows first: the clock they had (from curve.csv) sets the ramp's. */
   if (!ierr) ierr = FNRecordReadAlloc(f, path, "curve_rows", sizeof(FNRampRow), PETSC_MAX_INT, &out->n_rows, &out->rows);
   if (!ierr && out->n_rows == 0) ierr = PetscError(PETSC_COMM_SELF, __LINE__, PETSC_FUNCTION_NAME, __FILE__, PETSC_ERR_FILE_UNEXPECTED, PETSC_ERROR_INITIAL, "%s: holds no curve rows", path);
+  if (!ierr) ierr = ReadSeconds(dir, out->n_rows, out->rows);
+  if (!ierr) ierr = FNRampLoad(ramp, f, path, out->rows[out->n_rows - 1].seconds);
   if (!ierr && fgetc(f) != EOF) ierr = PetscError(PETSC_COMM_SELF, __LINE__, PETSC_FUNCTION_NAME, __FILE__, PETSC_ERR_FILE_UNEXPECTED, PETSC_ERROR_INITIAL, "%s: has data after its last section (damaged?)", path);
   (void)fclose(f);
   PetscCall(ierr);
@@ -274,12 +326,20 @@ static PetscErrorCode ApplyRunOptions(const char dir[])
   PetscFunctionReturn(0);
 }
 
+/* The run's options, and as comments what its numbers depend on beyond
+   them: the build and the BLAS threads. */
 static PetscErrorCode WriteRunOptions(FILE *f, const void *ctx)
 {
   PetscViewer viewer;
+  char        build[512];
+  PetscInt    factor_threads = FN_CHOLMOD_FACTOR_THREADS;
 
   PetscFunctionBeginUser;
   (void)ctx;
+  PetscCall(FNBuildDescribe(build, sizeof(build)));
+  PetscCall(PetscOptionsGetInt(NULL, NULL, "-cholmod_factor_threads", &factor_threads, NULL));
+  fprintf(f, "# build: %s\n", build);
+  fprintf(f, "# BLAS threads: 1, and %" PetscInt_FMT " in CHOLMOD's factorisations (-cholmod_factor_threads); this build with these options and threads gives the same files bit for bit\n", factor_threads);
   PetscCall(PetscViewerASCIIOpenWithFILE(PETSC_COMM_SELF, f, &viewer));
   PetscCall(PetscOptionsView(NULL, viewer));
   PetscCall(PetscViewerDestroy(&viewer));

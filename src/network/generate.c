@@ -353,8 +353,11 @@ PetscErrorCode FNNetworkGenerate(MPI_Comm comm, FNNetwork *net_out)
   if (stage < 0) PetscCall(PetscLogStageRegister("Generate", &stage));
   PetscCall(PetscLogStagePush(stage));
   L = o.nodes_per_fibril;
+  /* rander48 draws drand48's sequence from a state of its own: every random
+     stream of a run (here, the thresholds, the ensemble's variations, the
+     bootstrap) is its user's alone, whatever else runs in the process. */
   PetscCall(PetscRandomCreate(PETSC_COMM_SELF, &rng));
-  PetscCall(PetscRandomSetType(rng, PETSCRAND48));
+  PetscCall(PetscRandomSetType(rng, PETSCRANDER48));
   PetscCall(PetscRandomSetSeed(rng, (unsigned long)o.seed));
   PetscCall(PetscRandomSeed(rng));
 

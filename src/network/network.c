@@ -88,29 +88,21 @@ PetscErrorCode FNSeparation(const PetscReal *x, PetscInt p, PetscInt q, PetscRea
   PetscFunctionReturn(0);
 }
 
-/* FNV-1a, 64 bits, over n bytes, continuing from hash. */
-static uint64_t HashBytes(uint64_t hash, const void *data, size_t n)
-{
-  const unsigned char *byte = (const unsigned char *)data;
-  for (size_t i = 0; i < n; i++) hash = (hash ^ byte[i]) * 1099511628211ULL;
-  return hash;
-}
-
 PetscErrorCode FNNetworkFingerprint(FNNetwork net, uint64_t *fingerprint)
 {
   const PetscInt counts[5] = {net->n_nodes, net->n_fibrils, net->n_segments, net->n_links, net->n_bends};
-  uint64_t       h         = 14695981039346656037ULL;
+  uint64_t       h         = FN_HASH_START;
 
   PetscFunctionBeginUser;
-  h            = HashBytes(h, counts, sizeof(counts));
-  h            = HashBytes(h, net->box, sizeof(net->box));
-  h            = HashBytes(h, net->x, 3 * (size_t)net->n_nodes * sizeof(PetscReal));
-  h            = HashBytes(h, net->fibril, (size_t)net->n_nodes * sizeof(PetscInt));
-  h            = HashBytes(h, net->grip, (size_t)net->n_nodes * sizeof(PetscInt));
-  h            = HashBytes(h, net->segment, 2 * (size_t)net->n_segments * sizeof(PetscInt));
-  h            = HashBytes(h, net->segment_rest, (size_t)net->n_segments * sizeof(PetscReal));
-  h            = HashBytes(h, net->link_spring, 2 * FN_LINK_SPRINGS * (size_t)net->n_links * sizeof(PetscInt));
-  h            = HashBytes(h, net->link_rest, FN_LINK_SPRINGS * (size_t)net->n_links * sizeof(PetscReal));
+  h            = FNHashBytes(h, counts, sizeof(counts));
+  h            = FNHashBytes(h, net->box, sizeof(net->box));
+  h            = FNHashBytes(h, net->x, 3 * (size_t)net->n_nodes * sizeof(PetscReal));
+  h            = FNHashBytes(h, net->fibril, (size_t)net->n_nodes * sizeof(PetscInt));
+  h            = FNHashBytes(h, net->grip, (size_t)net->n_nodes * sizeof(PetscInt));
+  h            = FNHashBytes(h, net->segment, 2 * (size_t)net->n_segments * sizeof(PetscInt));
+  h            = FNHashBytes(h, net->segment_rest, (size_t)net->n_segments * sizeof(PetscReal));
+  h            = FNHashBytes(h, net->link_spring, 2 * FN_LINK_SPRINGS * (size_t)net->n_links * sizeof(PetscInt));
+  h            = FNHashBytes(h, net->link_rest, FN_LINK_SPRINGS * (size_t)net->n_links * sizeof(PetscReal));
   *fingerprint = h;
   PetscFunctionReturn(0);
 }

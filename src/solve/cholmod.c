@@ -147,55 +147,55 @@ static void SolveSingle(FNCholmod chol, const PetscScalar *b, PetscScalar *out)
   for (int i = 0; i < n; i++) out[perm[i]] = y[i];
 }
 
-static PetscErrorCode SetUp(PC pc)
+/* The symbolic analysis of A's pattern, and what a factorisation of it
+   costs in CG iterations (for the lagging rule). */
+static PetscErrorCode Analyse(FNCholmod chol, Mat A)
 {
-  FNCholmod        chol;
-  Mat              A;
-  Wrapped          csc;
-  PetscObjectState state;
-  PetscReal        mean_diagonal, t0;
-  Vec              diagonal;
-  PetscInt         n;
+  Wrapped csc;
 
   PetscFunctionBeginUser;
-  PetscCall(PCShellGetContext(pc, &chol));
-  PetscCall(PCGetOperators(pc, NULL, &A));
-  PetscCall(MatGetNonzeroState(A, &state));
-  /* A grown pattern (new contacts) does not by itself retire the factor: the
-     old one, of the old pattern, still preconditions the new Hessian, and is
-     kept until the lagging rule asks for a new one; only then is the new
-     pattern analysed. */
-  if (!chol->factor || A != chol->analysed || (state != chol->nonzero_state && chol->refactor)) {
-    if (chol->factor) cholmod_free_factor(&chol->factor, &chol->common);
-    chol->single_valid = PETSC_FALSE;
-    PetscCall(Wrap(A, &csc));
-    PetscCall(PetscLogEventBegin(event_analyse, pc, 0, 0, 0));
-    chol->factor = cholmod_analyze(&csc.S, &chol->common);
-    PetscCall(PetscLogEventEnd(event_analyse, pc, 0, 0, 0));
-    PetscCall(Unwrap(&csc));
-    PetscCheck(chol->factor, PETSC_COMM_SELF, PETSC_ERR_LIB, "CHOLMOD analysis failed (status %d)", chol->common.status);
-    /* A factorisation runs BLAS-3 kernels; a CG iteration (two triangular
-       solves, 4 flops per factor entry, plus a product with A) is
-       memory-bound. On this machine at 1500 fibrils one single-threaded
-       factorisation took as long as about 115 CG iterations with double-
-       precision solves, which is fl / (25 lnz); two BLAS threads make the
-       factorisation 0.68 of that, single-precision solves halve a CG
-       iteration (bench/factor, bench/ramp.sh). Small factors run far below
-       BLAS-3 speed: on a 40-fibril network one took as long as about 70 CG
-       iterations, hence the floor of 60. The count (not a timer) keeps runs
-       deterministic. */
-    chol->factor_cost = chol->common.fl / (25 * PetscMax(chol->common.lnz, 1));
-    if (chol->factor_threads > 1) chol->factor_cost *= 0.68;
-    if (chol->single_solve) chol->factor_cost /= 0.5;
-    chol->factor_cost   = PetscMax(chol->factor_cost, 60);
-    chol->analysed      = A;
-    chol->nonzero_state = state;
-    chol->refactor      = PETSC_TRUE;
-  }
-  if (!chol->refactor) PetscFunctionReturn(0);
+  if (chol->factor) cholmod_free_factor(&chol->factor, &chol->common);
+  chol->single_valid = PETSC_FALSE;
+  PetscCall(Wrap(A, &csc));
+  PetscCall(PetscLogEventBegin(event_analyse, 0, 0, 0, 0));
+  chol->factor = cholmod_analyze(&csc.S, &chol->common);
+  PetscCall(PetscLogEventEnd(event_analyse, 0, 0, 0, 0));
+  PetscCall(Unwrap(&csc));
+  PetscCheck(chol->factor, PETSC_COMM_SELF, PETSC_ERR_LIB, "CHOLMOD analysis failed (status %d)", chol->common.status);
+  /* A factorisation runs BLAS-3 kernels; a CG iteration (two triangular
+     solves, 4 flops per factor entry, plus a product with A) is
+     memory-bound. On this machine at 1500 fibrils one single-threaded
+     factorisation took as long as about 115 CG iterations with double-
+     precision solves, which is fl / (25 lnz); two BLAS threads (the default
+     -cholmod_factor_threads) make the factorisation 0.68 of that,
+     single-precision solves halve a CG iteration (bench/factor,
+     bench/ramp.sh). Small factors run far below BLAS-3 speed: on a
+     40-fibril network one took as long as about 70 CG iterations, hence the
+     floor of 60. The cost is a model, counted, not timed, and the same
+     whatever the thread count: a decision that read the clock or the
+     threads would make the run's path depend on them. */
+  chol->factor_cost = 0.68 * chol->common.fl / (25 * PetscMax(chol->common.lnz, 1));
+  if (chol->single_solve) chol->factor_cost /= 0.5;
+  chol->factor_cost = PetscMax(chol->factor_cost, 60);
+  chol->analysed    = A;
+  PetscCall(MatGetNonzeroState(A, &chol->nonzero_state));
+  PetscFunctionReturn(0);
+}
 
+/* The numeric factorisation of A + β I, β = chol->shift times A's mean
+   diagonal: unless `exact`, the previous shift reduced first (so a shift is
+   dropped once no longer needed), then grown until the factorisation
+   succeeds. */
+static PetscErrorCode Factor(FNCholmod chol, Mat A, PetscBool exact)
+{
+  Wrapped   csc;
+  PetscReal mean_diagonal, t0;
+  Vec       diagonal;
+  PetscInt  n;
+
+  PetscFunctionBeginUser;
   t0 = MPI_Wtime();
-  PetscCall(PetscLogEventBegin(event_factor, pc, 0, 0, 0));
+  PetscCall(PetscLogEventBegin(event_factor, 0, 0, 0, 0));
   PetscCall(MatCreateVecs(A, &diagonal, NULL));
   PetscCall(MatGetDiagonal(A, diagonal));
   PetscCall(VecSum(diagonal, &mean_diagonal));
@@ -209,9 +209,10 @@ static PetscErrorCode SetUp(PC pc)
     PetscCheck(!PetscIsInfOrNanReal(norm), PETSC_COMM_SELF, PETSC_ERR_FP, "The Hessian to factor has non-finite entries");
   }
   PetscCall(Wrap(A, &csc));
-  /* Try the previous shift reduced, so a shift is dropped once no longer needed. */
-  chol->shift = chol->shift > 1e-10 ? chol->shift / 10 : 0;
-  chol->shift = PetscMax(chol->shift, chol->shift_min);
+  if (!exact) {
+    chol->shift = chol->shift > 1e-10 ? chol->shift / 10 : 0;
+    chol->shift = PetscMax(chol->shift, chol->shift_min);
+  }
   /* The factorisation's BLAS-3 kernels gain from a second thread (1.5x at
      1500 fibrils, bench/factor); the memory-bound solves do not, and an
      OpenBLAS thread left running busy-waits beside them. */
@@ -223,17 +224,39 @@ static PetscErrorCode SetUp(PC pc)
     PetscCheck(chol->common.status == CHOLMOD_NOT_POSDEF || chol->common.status == CHOLMOD_OK, PETSC_COMM_SELF, PETSC_ERR_LIB, "CHOLMOD factorisation failed (status %d)", chol->common.status);
     PetscCheck(chol->shift < 1e4, PETSC_COMM_SELF, PETSC_ERR_MAT_CH_ZRPVT, "The Hessian stays indefinite even with a diagonal shift of %g times its mean diagonal", (double)chol->shift);
     chol->shift = chol->shift > 0 ? 10 * chol->shift : 1e-10;
-    PetscCall(PetscInfo(pc, "Hessian not positive definite: refactoring with a shift of %g of the mean diagonal\n", (double)chol->shift));
+    PetscCall(PetscInfo(NULL, "Hessian not positive definite: refactoring with a shift of %g of the mean diagonal\n", (double)chol->shift));
   }
   if (openblas_set_num_threads && chol->factor_threads > 1) openblas_set_num_threads(1);
   PetscCall(Unwrap(&csc));
-  PetscCall(PetscLogEventEnd(event_factor, pc, 0, 0, 0));
+  PetscCall(PetscLogEventEnd(event_factor, 0, 0, 0, 0));
   PetscCall(MakeSingle(chol));
   chol->refactor     = PETSC_FALSE;
   chol->solves_since = 0;
   chol->its_since    = 0;
   chol->factorizations++;
   chol->seconds += MPI_Wtime() - t0;
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode SetUp(PC pc)
+{
+  FNCholmod        chol;
+  Mat              A;
+  PetscObjectState state;
+
+  PetscFunctionBeginUser;
+  PetscCall(PCShellGetContext(pc, &chol));
+  PetscCall(PCGetOperators(pc, NULL, &A));
+  PetscCall(MatGetNonzeroState(A, &state));
+  /* A grown pattern (new contacts) does not by itself retire the factor: the
+     old one, of the old pattern, still preconditions the new Hessian, and is
+     kept until the lagging rule asks for a new one; only then is the new
+     pattern analysed. */
+  if (!chol->factor || A != chol->analysed || (state != chol->nonzero_state && chol->refactor)) {
+    PetscCall(Analyse(chol, A));
+    chol->refactor = PETSC_TRUE;
+  }
+  if (chol->refactor) PetscCall(Factor(chol, A, PETSC_FALSE));
   PetscFunctionReturn(0);
 }
 
@@ -342,15 +365,12 @@ PetscErrorCode FNCholmodCreate(PC pc, FNCholmod *chol_out)
   chol->single_solve = PETSC_TRUE;
   PetscCall(PetscOptionsGetBool(NULL, NULL, "-cholmod_single_solve", &chol->single_solve, NULL));
   PetscCheck(chol->shift_min >= 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-cholmod_shift_min %g: expected a shift >= 0", (double)chol->shift_min);
-  {
-    PetscMPIInt size;
-    /* Two threads when this process has the machine's cores to itself; one
-       per rank when MPI ranks share them. */
-    PetscCallMPI(MPI_Comm_size(PETSC_COMM_WORLD, &size));
-    chol->factor_threads = size > 1 ? 1 : 2;
-    PetscCall(PetscOptionsGetInt(NULL, NULL, "-cholmod_factor_threads", &chol->factor_threads, NULL));
-    PetscCheck(chol->factor_threads >= 1, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-cholmod_factor_threads %" PetscInt_FMT ": expected at least 1", chol->factor_threads);
-  }
+  /* The thread count changes the factor's rounding (OpenBLAS splits its
+     dpotrf differently), so it is a setting of the run, the same on any
+     number of ranks, never derived from the machine or the rank count. */
+  chol->factor_threads = FN_CHOLMOD_FACTOR_THREADS;
+  PetscCall(PetscOptionsGetInt(NULL, NULL, "-cholmod_factor_threads", &chol->factor_threads, NULL));
+  PetscCheck(chol->factor_threads >= 1, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-cholmod_factor_threads %" PetscInt_FMT ": expected at least 1", chol->factor_threads);
   PetscCall(PCSetType(pc, PCSHELL));
   PetscCall(PCShellSetName(pc, "CHOLMOD Cholesky, lagged, shifted when not positive definite"));
   PetscCall(PCShellSetContext(pc, chol));
@@ -402,6 +422,35 @@ PetscErrorCode FNCholmodRefactorPending(FNCholmod chol, Mat P, PetscBool *pendin
 {
   PetscFunctionBeginUser;
   *pending = (PetscBool)(chol->refactor || !chol->factor || P != chol->analysed);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNCholmodGetState(FNCholmod chol, FNCholmodState *state)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscMemzero(state, sizeof(*state)));
+  state->shift          = chol->shift;
+  state->factorizations = chol->factorizations;
+  state->solves_since   = chol->solves_since;
+  state->its_since      = chol->its_since;
+  state->factor_threads = chol->factor_threads;
+  state->refactor       = chol->refactor;
+  state->has_factor     = (PetscBool)(chol->factor && chol->factorizations > 0);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNCholmodRestore(FNCholmod chol, Mat P, const FNCholmodState *state)
+{
+  PetscFunctionBeginUser;
+  if (state->has_factor) {
+    chol->shift = state->shift;
+    PetscCall(Analyse(chol, P));
+    PetscCall(Factor(chol, P, PETSC_TRUE));
+  }
+  chol->factorizations = state->factorizations;
+  chol->solves_since   = state->solves_since;
+  chol->its_since      = state->its_since;
+  chol->refactor       = state->refactor;
   PetscFunctionReturn(0);
 }
 

@@ -4,6 +4,7 @@
    At pattern build, every element block gets the index of its (0,0) value, so
    assembly writes straight into the matrix's value array. */
 #include "fibrilnet.h"
+#include "energyimpl.h"
 
 /* -log_view events: energy (with or without gradient), Hessian values, the
    convex part's values, pattern builds. */
@@ -93,7 +94,7 @@ static int CompareInt(const void *a, const void *b)
 /* The element offsets (redone whenever the elements change) and the node
    rows (kept while they still hold every element's blocks, so the pattern
    only grows during a run and the Mats keep it, see BuildPattern()). */
-static PetscErrorCode FreeOffsets(FNEnergy e)
+PetscErrorCode FNEnergyFreeOffsets(FNEnergy e)
 {
   PetscFunctionBeginUser;
   PetscCall(PetscFree(e->stride));
@@ -105,10 +106,10 @@ static PetscErrorCode FreeOffsets(FNEnergy e)
   PetscFunctionReturn(0);
 }
 
-static PetscErrorCode FreeRows(FNEnergy e)
+PetscErrorCode FNEnergyFreeRows(FNEnergy e)
 {
   PetscFunctionBeginUser;
-  PetscCall(FreeOffsets(e));
+  PetscCall(FNEnergyFreeOffsets(e));
   PetscCall(PetscFree2(e->row_start, e->column));
   PetscFunctionReturn(0);
 }
@@ -118,7 +119,8 @@ PetscErrorCode FNEnergyDestroy(FNEnergy *energy)
   PetscFunctionBeginUser;
   if (!*energy) PetscFunctionReturn(0);
   PetscCall(FNEnergySetRegion(*energy, 0, NULL));
-  PetscCall(FreeRows(*energy));
+  PetscCall(FNEnergyFreeRows(*energy));
+  PetscCall(FNEnergyFreeKept(*energy));
   PetscCall(MatDestroy(&(*energy)->H));
   PetscCall(MatDestroy(&(*energy)->H_convex));
   for (PetscInt t = 0; t < (*energy)->n_terms; t++) PetscCall(FNTermDestroy(&(*energy)->term[t]));
@@ -132,7 +134,7 @@ PetscErrorCode FNEnergySetPrescribed(FNEnergy e, const PetscBool *prescribed)
   PetscFunctionBeginUser;
   e->n_free = 0;
   for (PetscInt n = 0; n < e->net->n_nodes; n++) e->dof[n] = prescribed[n] ? -1 : e->n_free++;
-  PetscCall(FreeRows(e));
+  PetscCall(FNEnergyFreeRows(e));
   PetscCall(MatDestroy(&e->H));
   PetscCall(MatDestroy(&e->H_convex));
   PetscFunctionReturn(0);
@@ -226,19 +228,21 @@ PetscReal FNEnergyFibrilFraction(FNEnergy e, const PetscReal term_energy[])
   return elastic > 0 ? fibril / elastic : 0;
 }
 
-/* Node rows: every free node with itself, with each free node it shares an
-   element with, and with the nodes of its previous row (old_start, old_column;
-   NULL at the first build). */
-static PetscErrorCode BuildNodeRows(FNEnergy e, const PetscInt *old_start, const PetscInt *old_column)
+PetscErrorCode FNEnergyBuildRows(FNEnergy e, PetscBool bonded_only, const PetscInt *old_start, const PetscInt *old_column, PetscInt n_pairs, const PetscInt *pairs, PetscInt **start_out, PetscInt **column_out)
 {
   const PetscInt n = e->n_free;
-  PetscInt      *count, *fill, total;
+  PetscInt      *count, *fill, total, *start, *column;
 
   PetscFunctionBeginUser;
   PetscCall(PetscCalloc2(n + 1, &count, n + 1, &fill));
   for (PetscInt i = 0; i < n; i++) count[i] = 1 + (old_start ? old_start[i + 1] - old_start[i] : 0);
+  for (PetscInt p = 0; p < n_pairs; p++) {
+    count[pairs[2 * p]]++;
+    count[pairs[2 * p + 1]]++;
+  }
   for (PetscInt t = 0; t < e->n_terms; t++) {
     const FNTerm term = e->term[t];
+    if (bonded_only && term->n_state) continue;
     for (PetscInt el = 0; el < term->n_elements; el++)
       for (PetscInt a = 0; a < term->npe; a++) {
         const PetscInt row_node = e->dof[term->element[el * term->npe + a]];
@@ -249,44 +253,51 @@ static PetscErrorCode BuildNodeRows(FNEnergy e, const PetscInt *old_start, const
   }
   total = 0;
   for (PetscInt i = 0; i < n; i++) total += count[i];
-  PetscCall(PetscMalloc2(n + 1, &e->row_start, total, &e->column));
-  e->row_start[0] = 0;
-  for (PetscInt i = 0; i < n; i++) e->row_start[i + 1] = e->row_start[i] + count[i];
+  PetscCall(PetscMalloc2(n + 1, &start, total, &column));
+  start[0] = 0;
+  for (PetscInt i = 0; i < n; i++) start[i + 1] = start[i] + count[i];
   for (PetscInt i = 0; i < n; i++) {
-    e->column[e->row_start[i]] = i;
-    fill[i]                    = e->row_start[i] + 1;
+    column[start[i]] = i;
+    fill[i]          = start[i] + 1;
     if (old_start)
-      for (PetscInt k = old_start[i]; k < old_start[i + 1]; k++) e->column[fill[i]++] = old_column[k];
+      for (PetscInt k = old_start[i]; k < old_start[i + 1]; k++) column[fill[i]++] = old_column[k];
+  }
+  for (PetscInt p = 0; p < n_pairs; p++) {
+    column[fill[pairs[2 * p]]++]     = pairs[2 * p + 1];
+    column[fill[pairs[2 * p + 1]]++] = pairs[2 * p];
   }
   for (PetscInt t = 0; t < e->n_terms; t++) {
     const FNTerm term = e->term[t];
+    if (bonded_only && term->n_state) continue;
     for (PetscInt el = 0; el < term->n_elements; el++)
       for (PetscInt a = 0; a < term->npe; a++) {
         const PetscInt row_node = e->dof[term->element[el * term->npe + a]];
         if (row_node < 0) continue;
         for (PetscInt b = 0; b < term->npe; b++) {
           const PetscInt col_node = e->dof[term->element[el * term->npe + b]];
-          if (b != a && col_node >= 0) e->column[fill[row_node]++] = col_node;
+          if (b != a && col_node >= 0) column[fill[row_node]++] = col_node;
         }
       }
   }
   /* Sort and compact each row in place. */
   total = 0;
   for (PetscInt i = 0; i < n; i++) {
-    PetscInt *row = &e->column[e->row_start[i]], len = e->row_start[i + 1] - e->row_start[i], start = total;
+    PetscInt *row = &column[start[i]], len = start[i + 1] - start[i], first = total;
     qsort(row, (size_t)len, sizeof(PetscInt), CompareInt);
     for (PetscInt k = 0; k < len; k++)
-      if (k == 0 || row[k] != row[k - 1]) e->column[total++] = row[k];
-    e->row_start[i] = start;
+      if (k == 0 || row[k] != row[k - 1]) column[total++] = row[k];
+    start[i] = first;
   }
-  e->row_start[n] = total;
+  start[n] = total;
   PetscCall(PetscFree2(count, fill));
+  *start_out  = start;
+  *column_out = column;
   PetscFunctionReturn(0);
 }
 
 /* Each element block's offset in the value arrays; *complete is false when
    the rows miss a block. */
-static PetscErrorCode ComputeOffsets(FNEnergy e, PetscBool *complete)
+PetscErrorCode FNEnergyComputeOffsets(FNEnergy e, PetscBool *complete)
 {
   const PetscInt nodes = e->net->n_nodes;
 
@@ -333,25 +344,38 @@ static PetscErrorCode ComputeOffsets(FNEnergy e, PetscBool *complete)
    the old ones and the new blocks. */
 static PetscErrorCode BuildPattern(FNEnergy e)
 {
-  const PetscInt n = e->n_free;
-  PetscInt      *ia, *ja, *old_start = e->row_start, *old_column = e->column;
-  PetscBool      complete = PETSC_FALSE;
+  PetscInt *old_start = e->row_start, *old_column = e->column;
+  PetscBool complete = PETSC_FALSE;
 
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(event_pattern, 0, 0, 0, 0));
-  if (e->row_start) PetscCall(ComputeOffsets(e, &complete));
+  if (e->row_start) PetscCall(FNEnergyComputeOffsets(e, &complete));
   if (complete) {
     e->pattern_valid = PETSC_TRUE;
     PetscCall(PetscLogEventEnd(event_pattern, 0, 0, 0, 0));
     PetscFunctionReturn(0);
   }
-  PetscCall(FreeOffsets(e)); /* new rows: every term's offsets, and the strides, again */
+  PetscCall(FNEnergyFreeOffsets(e)); /* new rows: every term's offsets, and the strides, again */
   e->row_start = e->column = NULL;
-  PetscCall(BuildNodeRows(e, old_start, old_column));
+  PetscCall(FNEnergyBuildRows(e, PETSC_FALSE, old_start, old_column, 0, NULL, &e->row_start, &e->column));
   PetscCall(PetscFree2(old_start, old_column));
-  PetscCall(ComputeOffsets(e, &complete));
+  PetscCall(FNEnergyComputeOffsets(e, &complete));
   PetscCheck(complete, PETSC_COMM_SELF, PETSC_ERR_PLIB, "The Hessian pattern misses an element's block");
-  /* Scalar CSR of the same pattern, handed to PETSc for preallocation. */
+  PetscCall(FNEnergyPatternIntoMats(e));
+  e->pattern_valid = PETSC_TRUE;
+  e->pattern_builds++;
+  PetscCall(PetscLogEventEnd(event_pattern, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}
+
+/* The node rows as the Mats' pattern: scalar CSR handed to PETSc for
+   preallocation. */
+PetscErrorCode FNEnergyPatternIntoMats(FNEnergy e)
+{
+  const PetscInt n = e->n_free;
+  PetscInt      *ia, *ja;
+
+  PetscFunctionBeginUser;
   PetscCall(PetscMalloc2(3 * n + 1, &ia, 9 * e->row_start[n], &ja));
   ia[0] = 0;
   for (PetscInt row_node = 0; row_node < n; row_node++) {
@@ -379,9 +403,6 @@ static PetscErrorCode BuildPattern(FNEnergy e)
     PetscCall(MatSetOption(*M, MAT_NEW_NONZERO_LOCATION_ERR, PETSC_TRUE));
   }
   PetscCall(PetscFree2(ia, ja));
-  e->pattern_valid = PETSC_TRUE;
-  e->pattern_builds++;
-  PetscCall(PetscLogEventEnd(event_pattern, 0, 0, 0, 0));
   PetscFunctionReturn(0);
 }
 
@@ -481,11 +502,12 @@ PetscErrorCode FNEnergyAddHessianValues(FNEnergy e, const PetscReal *x, PetscSca
   PetscFunctionReturn(0);
 }
 
-/* The exact Hessian (convex false) or its element-wise convex part. */
-static PetscErrorCode HessianOf(FNEnergy e, const PetscReal *x, PetscBool convex, Mat *M)
+/* The exact Hessian (convex false) or its element-wise convex part; with
+   refresh, the terms' elements first brought up to date at x. */
+static PetscErrorCode HessianOf(FNEnergy e, const PetscReal *x, PetscBool convex, PetscBool refresh, Mat *M)
 {
   PetscFunctionBeginUser;
-  PetscCall(UpdateTerms(e, x));
+  if (refresh) PetscCall(UpdateTerms(e, x));
   if (!e->pattern_valid) PetscCall(BuildPattern(e));
   *M = convex ? e->H_convex : e->H;
   PetscCall(Assemble(e, x, convex, *M));
@@ -495,14 +517,21 @@ static PetscErrorCode HessianOf(FNEnergy e, const PetscReal *x, PetscBool convex
 PetscErrorCode FNEnergyHessian(FNEnergy e, const PetscReal *x, Mat *H)
 {
   PetscFunctionBeginUser;
-  PetscCall(HessianOf(e, x, PETSC_FALSE, H));
+  PetscCall(HessianOf(e, x, PETSC_FALSE, PETSC_TRUE, H));
   PetscFunctionReturn(0);
 }
 
 PetscErrorCode FNEnergyConvexHessian(FNEnergy e, const PetscReal *x, Mat *P)
 {
   PetscFunctionBeginUser;
-  PetscCall(HessianOf(e, x, PETSC_TRUE, P));
+  PetscCall(HessianOf(e, x, PETSC_TRUE, PETSC_TRUE, P));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNEnergyConvexHessianAsIs(FNEnergy e, const PetscReal *x, Mat *P)
+{
+  PetscFunctionBeginUser;
+  PetscCall(HessianOf(e, x, PETSC_TRUE, PETSC_FALSE, P));
   PetscFunctionReturn(0);
 }
 

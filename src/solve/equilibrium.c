@@ -23,6 +23,10 @@ struct _p_FNEquilibrium {
   PetscReal   solve_rtol;       /* this solve's: -ramp_rtol or looser */
   PetscReal   checkpoint_gnorm; /* |g| at the last tenth Newton iteration, for the creep test */
   PetscInt    refactor_its, max_escapes;
+  /* The full positions the CHOLMOD factor in use was computed at (the
+     energy keeps the elements it was computed from): a checkpoint holds
+     them, not the factor, which is computed from them again. */
+  PetscReal *x_factor;
 };
 
 PetscErrorCode FNEquilibriumScatter(FNEquilibrium eq, Vec u)
@@ -83,6 +87,10 @@ static PetscErrorCode FormHessian(SNES snes, Vec u, Mat J, Mat P, void *ctx)
   PetscCall(FNEnergyHessian(eq->energy, eq->x, &H));
   if (eq->chol) PetscCall(FNCholmodRefactorPending(eq->chol, P, &needed));
   if (needed) PetscCall(FNEnergyConvexHessian(eq->energy, eq->x, &H_convex));
+  if (needed && eq->chol) {
+    PetscCall(PetscArraycpy(eq->x_factor, eq->x, 3 * eq->energy->net->n_nodes));
+    PetscCall(FNEnergyKeep(eq->energy));
+  }
   PetscFunctionReturn(0);
 }
 
@@ -186,7 +194,7 @@ PetscErrorCode FNEquilibriumCreate(FNEnergy energy, PetscReal *x, PetscReal defa
   eq->energy = energy;
   eq->x      = x;
   PetscCall(ReadOptions(eq, default_rtol));
-  PetscCall(PetscMalloc1(3 * energy->net->n_nodes, &eq->gradient));
+  PetscCall(PetscMalloc2(3 * energy->net->n_nodes, &eq->gradient, 3 * energy->net->n_nodes, &eq->x_factor));
   PetscCall(FNEnergyHessian(energy, x, &H));
   PetscCall(FNEnergyConvexHessian(energy, x, &H_convex));
   PetscCall(MatCreateVecs(H, &eq->u, &r));
@@ -240,7 +248,7 @@ PetscErrorCode FNEquilibriumDestroy(FNEquilibrium *eq)
   PetscCall(VecDestroy(&(*eq)->u));
   PetscCall(VecDestroy(&(*eq)->v));
   PetscCall(VecDestroy(&(*eq)->u_try));
-  PetscCall(PetscFree((*eq)->gradient));
+  PetscCall(PetscFree2((*eq)->gradient, (*eq)->x_factor));
   PetscCall(PetscFree(*eq));
   PetscFunctionReturn(0);
 }
@@ -469,5 +477,67 @@ PetscErrorCode FNEquilibriumSolve(FNEquilibrium eq, PetscReal g0, PetscReal rtol
   }
   if (scale > 1) PetscCall(SNESSetTolerances(eq->snes, PETSC_DEFAULT, PETSC_DEFAULT, PETSC_DEFAULT, max_it, PETSC_DEFAULT));
   PetscCall(FNEquilibriumScatter(eq, eq->u));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNEquilibriumSave(FNEquilibrium eq, FILE *f)
+{
+  FNCholmodState state;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMemzero(&state, sizeof(state)));
+  if (eq->chol) PetscCall(FNCholmodGetState(eq->chol, &state));
+  PetscCall(FNRecordWrite(f, "solver", sizeof(state), 1, &state));
+  PetscCall(FNRecordWrite(f, "factor_at", sizeof(PetscReal), state.has_factor ? 3 * eq->energy->net->n_nodes : 0, eq->x_factor));
+  if (eq->stability)
+    PetscCall(FNStabilitySave(eq->stability, f));
+  else
+    PetscCall(FNRecordWrite(f, "lowest_mode", sizeof(PetscScalar), 0, NULL));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNEquilibriumLoad(FNEquilibrium eq, FILE *f, const char path[])
+{
+  const PetscInt n = 3 * eq->energy->net->n_nodes;
+  FNCholmodState state, current;
+  PetscReal     *x_factor;
+  PetscInt       n_factor;
+  Mat            H, P;
+
+  PetscFunctionBeginUser;
+  PetscCall(FNRecordRead(f, path, "solver", sizeof(state), 1, &state));
+  PetscCheck(state.factorizations >= 0 && state.solves_since >= 0 && state.its_since >= 0 && state.shift >= 0 && !PetscIsInfOrNanReal(state.shift), PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s: the solver's state is damaged", path);
+  PetscCall(FNRecordReadAlloc(f, path, "factor_at", sizeof(PetscReal), n, &n_factor, &x_factor));
+  PetscCheck(n_factor == (state.has_factor ? n : 0), PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s: section \"factor_at\" has %" PetscInt_FMT " entries, expected %" PetscInt_FMT, path, n_factor, state.has_factor ? n : 0);
+  PetscCall(SNESGetJacobian(eq->snes, &H, &P, NULL, NULL));
+  if (eq->stability)
+    PetscCall(FNStabilityLoad(eq->stability, H, f, path));
+  else {
+    PetscInt     n_mode;
+    PetscScalar *mode;
+    PetscCall(FNRecordReadAlloc(f, path, "lowest_mode", sizeof(PetscScalar), 3 * eq->energy->n_free, &n_mode, &mode));
+    PetscCall(PetscFree(mode));
+  }
+  if (eq->chol) {
+    PetscCall(FNCholmodGetState(eq->chol, &current));
+    if (state.has_factor && current.factor_threads != state.factor_threads)
+      PetscCall(PetscFPrintf(PETSC_COMM_WORLD, PETSC_STDERR,
+                             "fibrilnet: warning: the run factored with %" PetscInt_FMT " BLAS threads, this one with %" PetscInt_FMT " (-cholmod_factor_threads): it goes on equal to the uninterrupted run only within the solver's tolerance\n",
+                             state.factor_threads, current.factor_threads));
+    if (state.has_factor) {
+      /* The factor in use again: its matrix assembled at the positions it
+         was computed at, from the elements it was computed from (kept by
+         the energy), then the elements of now back in place. */
+      for (PetscInt i = 0; i < n; i++) PetscCheck(!PetscIsInfOrNanReal(x_factor[i]), PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s: section \"factor_at\" holds %g at entry %" PetscInt_FMT, path, (double)x_factor[i], i);
+      PetscCall(PetscArraycpy(eq->x_factor, x_factor, n));
+      PetscCall(PetscArraycpy(eq->x, x_factor, n));
+      PetscCall(FNEnergySwapKept(eq->energy));
+      PetscCall(FNEnergyConvexHessianAsIs(eq->energy, eq->x, &P));
+      PetscCall(FNCholmodRestore(eq->chol, P, &state));
+      PetscCall(FNEnergySwapKept(eq->energy));
+    } else
+      PetscCall(FNCholmodRestore(eq->chol, P, &state));
+  }
+  PetscCall(PetscFree(x_factor));
   PetscFunctionReturn(0);
 }

@@ -11,16 +11,21 @@ const char *const        FNDisorders[]          = {"none", "weibull", "uniform",
 const char *const        FNLinkStrainMeasures[] = {"spring", "mean", "FNLinkStrainMeasure", "FN_LINK_STRAIN_", NULL};
 static const char *const kind_name[]            = {"link", "segment"};
 
+/* Breaks and avalanches go whole into checkpoints: no padding. */
+FN_CHECKPOINT_STRUCTS_BEGIN
 typedef struct {
   FNElementKind kind;
   PetscInt      element, avalanche;
+  PetscInt      zero; /* keeps the struct free of padding */
   PetscReal     element_strain, threshold, strain, stress;
 } Break;
 
 typedef struct {
   PetscReal strain, stress_before, stress_after;
   PetscInt  n_broken;
+  PetscInt  zero; /* keeps the struct free of padding */
 } Avalanche;
+FN_CHECKPOINT_STRUCTS_END
 
 struct _p_FNFracture {
   FNNetwork           net;
@@ -138,7 +143,7 @@ PetscErrorCode FNFractureCreate(FNNetwork net, FNFracture *fracture_out)
   /* Thresholds come from their own stream, so they do not depend on how
      many draws generation made: links first, then segments. */
   PetscCall(PetscRandomCreate(PETSC_COMM_SELF, &rng));
-  PetscCall(PetscRandomSetType(rng, PETSCRAND48));
+  PetscCall(PetscRandomSetType(rng, PETSCRANDER48));
   PetscCall(PetscRandomSetSeed(rng, (unsigned long)seed + 1000003UL));
   PetscCall(PetscRandomSeed(rng));
   if (link_given) PetscCall(DrawThresholds(rng, disorder, link_strain, shape, width, net->n_links, &f->link_threshold));
@@ -314,7 +319,7 @@ static PetscErrorCode Record(FNFracture f, FNElementKind kind, PetscInt e, Petsc
     PetscCall(PetscFree(f->breaks));
     f->breaks = grown;
   }
-  f->breaks[f->n_breaks++] = (Break){kind, e, f->n_avalanches, element_strain, threshold, strain, stress};
+  f->breaks[f->n_breaks++] = (Break){.kind = kind, .element = e, .avalanche = f->n_avalanches, .element_strain = element_strain, .threshold = threshold, .strain = strain, .stress = stress};
   MarkBroken(f, kind, e);
   PetscFunctionReturn(0);
 }
@@ -431,7 +436,7 @@ PetscErrorCode FNFractureRecordAvalanche(FNFracture f, PetscReal strain, PetscRe
     PetscCall(PetscFree(f->avalanches));
     f->avalanches = grown;
   }
-  f->avalanches[f->n_avalanches++] = (Avalanche){strain, stress_before, stress_after, n_broken};
+  f->avalanches[f->n_avalanches++] = (Avalanche){.strain = strain, .stress_before = stress_before, .stress_after = stress_after, .n_broken = n_broken};
   PetscFunctionReturn(0);
 }
 
@@ -494,54 +499,42 @@ PetscErrorCode FNFractureWrite(FNFracture f, const char dir[])
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode FNFractureSave(FNFracture f, FILE *file)
+/* The thresholds are drawn again from the options on resuming: the
+   checkpoint holds their fingerprint, per kind (0: that kind never breaks). */
+static void ThresholdPrints(FNFracture f, uint64_t prints[2])
 {
-  const PetscInt present[2] = {f->link_threshold != NULL, f->segment_threshold != NULL};
-
-  PetscFunctionBeginUser;
-  PetscCall(FNRecordWrite(file, "thresholds", sizeof(PetscInt), 2, present));
-  if (present[0]) PetscCall(FNRecordWrite(file, "link_threshold", sizeof(PetscReal), f->net->n_links, f->link_threshold));
-  if (present[1]) PetscCall(FNRecordWrite(file, "segment_thresh", sizeof(PetscReal), f->net->n_segments, f->segment_threshold));
-  PetscCall(FNRecordWrite(file, "breaks", sizeof(Break), f->n_breaks, f->breaks));
-  PetscCall(FNRecordWrite(file, "avalanches", sizeof(Avalanche), f->n_avalanches, f->avalanches));
-  PetscFunctionReturn(0);
+  prints[0] = f->link_threshold ? FNHashBytes(FN_HASH_START, f->link_threshold, (size_t)f->net->n_links * sizeof(PetscReal)) : 0;
+  prints[1] = f->segment_threshold ? FNHashBytes(FN_HASH_START, f->segment_threshold, (size_t)f->net->n_segments * sizeof(PetscReal)) : 0;
 }
 
-/* The saved thresholds must be those the options drew again: a resumed run
-   with other -break_* options or -seed would otherwise go on under
-   thresholds its options do not describe. */
-static PetscErrorCode LoadThresholds(FILE *file, const char path[], const char tag[], PetscInt n, const PetscReal drawn[])
+PetscErrorCode FNFractureSave(FNFracture f, FILE *file)
 {
-  PetscReal *saved;
+  uint64_t prints[2];
 
   PetscFunctionBeginUser;
-  PetscCall(PetscMalloc1(PetscMax(n, 1), &saved));
-  PetscCall(FNRecordRead(file, path, tag, sizeof(PetscReal), n, saved));
-  for (PetscInt i = 0; i < n; i++)
-    if (saved[i] != drawn[i]) {
-      const PetscReal s = saved[i], d = drawn[i];
-      PetscCall(PetscFree(saved));
-      SETERRQ(PETSC_COMM_SELF, PETSC_ERR_ARG_INCOMP, "%s: the run's threshold %" PetscInt_FMT " (%s) is %g, these options draw %g: resume with the run's -break_* options and -seed", path, i, tag, (double)s, (double)d);
-    }
-  PetscCall(PetscFree(saved));
+  ThresholdPrints(f, prints);
+  PetscCall(FNRecordWrite(file, "thresholds", sizeof(uint64_t), 2, prints));
+  PetscCall(FNRecordWrite(file, "breaks", sizeof(Break), f->n_breaks, f->breaks));
+  PetscCall(FNRecordWrite(file, "avalanches", sizeof(Avalanche), f->n_avalanches, f->avalanches));
   PetscFunctionReturn(0);
 }
 
 PetscErrorCode FNFractureLoad(FNFracture f, FILE *file, const char path[])
 {
   const FNNetwork net = f->net;
-  PetscInt        present[2], n_breaks, n_avalanches;
+  uint64_t        saved[2], drawn[2];
+  PetscInt        n_breaks, n_avalanches;
   Break          *breaks;
   Avalanche      *avalanches;
 
   PetscFunctionBeginUser;
   PetscCheck(f->n_breaks == 0, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONGSTATE, "A fracture is loaded only before anything broke");
-  PetscCall(FNRecordRead(file, path, "thresholds", sizeof(PetscInt), 2, present));
-  PetscCheck((present[0] != 0) == (f->link_threshold != NULL) && (present[1] != 0) == (f->segment_threshold != NULL), PETSC_COMM_SELF, PETSC_ERR_ARG_INCOMP,
-             "%s: the checkpoint breaks %s%s%s, these options break %s%s%s (resume with the run's -break_* options)", path, present[0] ? "links" : "", present[0] && present[1] ? " and " : "", present[1] ? "segments" : "",
-             f->link_threshold ? "links" : "", f->link_threshold && f->segment_threshold ? " and " : "", f->segment_threshold ? "segments" : "");
-  if (present[0]) PetscCall(LoadThresholds(file, path, "link_threshold", net->n_links, f->link_threshold));
-  if (present[1]) PetscCall(LoadThresholds(file, path, "segment_thresh", net->n_segments, f->segment_threshold));
+  PetscCall(FNRecordRead(file, path, "thresholds", sizeof(uint64_t), 2, saved));
+  ThresholdPrints(f, drawn);
+  PetscCheck((saved[0] != 0) == (drawn[0] != 0) && (saved[1] != 0) == (drawn[1] != 0), PETSC_COMM_SELF, PETSC_ERR_ARG_INCOMP, "%s: the checkpoint breaks %s%s%s, these options break %s%s%s (resume with the run's -break_* options)", path,
+             saved[0] ? "links" : "", saved[0] && saved[1] ? " and " : "", saved[1] ? "segments" : "", drawn[0] ? "links" : "", drawn[0] && drawn[1] ? " and " : "", drawn[1] ? "segments" : "");
+  PetscCheck(saved[0] == drawn[0] && saved[1] == drawn[1], PETSC_COMM_SELF, PETSC_ERR_ARG_INCOMP, "%s: the run's %s thresholds are not those these options draw: resume with the run's -break_* options and -seed", path,
+             saved[0] != drawn[0] ? "link" : "segment");
   PetscCall(FNRecordReadAlloc(file, path, "breaks", sizeof(Break), net->n_links + net->n_segments, &n_breaks, &breaks));
   PetscCall(FNRecordReadAlloc(file, path, "avalanches", sizeof(Avalanche), n_breaks, &n_avalanches, &avalanches));
   /* Every break names an intact element of this network and an avalanche

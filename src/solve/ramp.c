@@ -13,6 +13,7 @@ typedef enum { FN_PREDICTOR_SECANT, FN_PREDICTOR_TANGENT } FNRampPredictor;
 static const char *const predictors[] = {"secant", "tangent", "FNRampPredictor", "FN_PREDICTOR_", NULL};
 
 /* Where the ramp is along its path. */
+FN_CHECKPOINT_STRUCTS_BEGIN
 typedef struct {
   PetscReal strain, step, previous_step; /* the last equilibrium's strain, the next increment, the last one */
   PetscBool have_previous;               /* a secant predictor exists */
@@ -21,6 +22,7 @@ typedef struct {
   PetscReal ratio;                       /* critical ratio at the last equilibrium */
   PetscReal travelled, path_length;
 } Walk;
+FN_CHECKPOINT_STRUCTS_END
 
 struct _p_FNRamp {
   FNEnergy   energy;
@@ -50,10 +52,9 @@ struct _p_FNRamp {
 
   FNFracture        fracture; /* NULL when breaking is off */
   Walk              walk;
-  PetscInt          path_index;            /* the leg of the path under way */
-  PetscLogDouble    t_start;               /* when the run started (a resumed one: as if it had run on) */
-  PetscBool         resumed;               /* the state was loaded from a checkpoint */
-  PetscInt          factorizations_before; /* done by the run before it was resumed */
+  PetscInt          path_index; /* the leg of the path under way */
+  PetscLogDouble    t_start;    /* when the run started (a resumed one: as if it had run on) */
+  PetscBool         resumed;    /* the state was loaded from a checkpoint */
   FNRampResumePoint resume_point;
   void             *resume_point_ctx;
   FNRampSummary     summary;
@@ -241,7 +242,6 @@ static PetscErrorCode MakeRow(FNRamp ramp, const FNEquilibriumOutcome *solve, FN
   }
   row->seconds = MPI_Wtime() - ramp->t_start;
   PetscCall(FNEquilibriumGetStats(ramp->eq, &row->factorizations, NULL, NULL, NULL));
-  row->factorizations += ramp->factorizations_before;
   if (ramp->fracture) PetscCall(FNFractureGetCounts(ramp->fracture, &row->broken_links, &row->broken_segments));
   PetscFunctionReturn(0);
 }
@@ -269,13 +269,20 @@ static PetscErrorCode Tangent(FNRamp ramp)
   PetscFunctionReturn(0);
 }
 
+/* Whether the predictor is the tangent from now on (the secant's last
+   increment, u_previous, is then never read). */
+static PetscBool UsesTangent(FNRamp ramp)
+{
+  return (PetscBool)(ramp->predictor == FN_PREDICTOR_TANGENT && ramp->have_tangent);
+}
+
 /* First guess at a new strain: along the tangent (the default), the last
    increment's displacement, scaled (secant), or an affine stretch between
    the grips at the first increment. */
 static PetscErrorCode Predict(FNRamp ramp, PetscBool have_previous, PetscReal step, PetscReal previous_step)
 {
   PetscFunctionBeginUser;
-  if (ramp->predictor == FN_PREDICTOR_TANGENT && ramp->have_tangent) {
+  if (UsesTangent(ramp)) {
     PetscCall(VecWAXPY(ramp->u, step, ramp->tangent, ramp->u_saved));
   } else if (have_previous) {
     PetscCall(VecAXPBYPCZ(ramp->u, step / previous_step, -step / previous_step, 1, ramp->u_saved, ramp->u_previous));
@@ -686,15 +693,19 @@ PetscErrorCode FNRampSetResumePoint(FNRamp ramp, FNRampResumePoint resume_point,
   PetscFunctionReturn(0);
 }
 
-/* What a checkpoint holds of the ramp besides its vectors and fracture. */
+/* What a checkpoint holds of the ramp besides its vectors and fracture (no
+   clock: two checkpoints of one state are byte-identical). */
+FN_CHECKPOINT_STRUCTS_BEGIN
 typedef struct {
   Walk          walk;
-  PetscInt      path_index, factorizations;
-  PetscReal     strain, g0, nominal_g0, seconds;
+  PetscReal     strain, g0, nominal_g0;
+  PetscInt      path_index;
   PetscBool     have_tangent, fracture;
+  PetscInt      zero; /* keeps the struct free of padding */
   FNRampSummary summary;
   FNRampRow     last_row;
 } SavedRamp;
+FN_CHECKPOINT_STRUCTS_END
 
 static PetscErrorCode SaveVector(FILE *f, const char tag[], Vec v)
 {
@@ -729,30 +740,31 @@ PetscErrorCode FNRampSave(FNRamp ramp, FILE *f)
 
   PetscFunctionBeginUser;
   PetscCall(PetscMemzero(&s, sizeof(s)));
-  s.walk       = ramp->walk;
-  s.path_index = ramp->path_index;
-  PetscCall(FNEquilibriumGetStats(ramp->eq, &s.factorizations, NULL, NULL, NULL));
-  s.factorizations += ramp->factorizations_before;
-  s.strain       = ramp->strain;
-  s.g0           = ramp->g0;
-  s.nominal_g0   = ramp->nominal_g0;
-  s.seconds      = MPI_Wtime() - ramp->t_start;
-  s.have_tangent = ramp->have_tangent;
-  s.fracture     = (PetscBool)(ramp->fracture != NULL);
-  s.summary      = ramp->summary;
-  s.last_row     = ramp->last_row;
+  s.walk             = ramp->walk;
+  s.path_index       = ramp->path_index;
+  s.strain           = ramp->strain;
+  s.g0               = ramp->g0;
+  s.nominal_g0       = ramp->nominal_g0;
+  s.have_tangent     = ramp->have_tangent;
+  s.fracture         = (PetscBool)(ramp->fracture != NULL);
+  s.summary          = ramp->summary;
+  s.last_row         = ramp->last_row;
+  s.last_row.seconds = 0;
   PetscCall(FNRecordWrite(f, "ramp", sizeof(s), 1, &s));
   PetscCall(SaveVector(f, "u", ramp->u));
-  PetscCall(SaveVector(f, "u_previous", ramp->u_previous));
+  /* The secant's last increment is read only without a tangent. */
+  if (UsesTangent(ramp))
+    PetscCall(FNRecordWrite(f, "u_previous", sizeof(PetscScalar), 0, NULL));
+  else
+    PetscCall(SaveVector(f, "u_previous", ramp->u_previous));
   PetscCall(SaveVector(f, "tangent", ramp->tangent));
   if (ramp->fracture) PetscCall(FNFractureSave(ramp->fracture, f));
-  /* The factor is not saved: the next solve factors afresh, here as in a
-     run resumed from this state, so the two go on alike. */
-  PetscCall(FNEquilibriumRequestRefactor(ramp->eq));
+  PetscCall(FNEnergySave(ramp->energy, f));
+  PetscCall(FNEquilibriumSave(ramp->eq, f));
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode FNRampLoad(FNRamp ramp, FILE *f, const char path[])
+PetscErrorCode FNRampLoad(FNRamp ramp, FILE *f, const char path[], PetscReal seconds)
 {
   SavedRamp s;
 
@@ -760,24 +772,39 @@ PetscErrorCode FNRampLoad(FNRamp ramp, FILE *f, const char path[])
   PetscCall(FNRecordRead(f, path, "ramp", sizeof(s), 1, &s));
   PetscCheck(s.path_index >= 0 && s.path_index <= ramp->n_path, PETSC_COMM_SELF, PETSC_ERR_ARG_INCOMP, "%s: the run was on leg %" PetscInt_FMT " of its strain path, these options have %" PetscInt_FMT " (resume with the run's -strain_path)", path,
              s.path_index + 1, ramp->n_path);
-  PetscCheck(!PetscIsInfOrNanReal(s.strain) && PetscAbsReal(s.strain) < 1 && s.walk.step > 0 && s.walk.path_length > 0 && s.seconds >= 0, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s: the ramp's state is damaged (strain %g, increment %g)", path,
-             (double)s.strain, (double)s.walk.step);
+  PetscCheck(!PetscIsInfOrNanReal(s.strain) && PetscAbsReal(s.strain) < 1 && s.walk.step > 0 && s.walk.path_length > 0, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s: the ramp's state is damaged (strain %g, increment %g)", path, (double)s.strain,
+             (double)s.walk.step);
   PetscCheck(s.fracture == (PetscBool)(ramp->fracture != NULL), PETSC_COMM_SELF, PETSC_ERR_ARG_INCOMP, "%s: the run had breaking %s, these options turn it %s (resume with the run's -break_* options)", path, s.fracture ? "on" : "off",
              ramp->fracture ? "on" : "off");
   PetscCall(LoadVector(f, path, "u", ramp->u));
-  PetscCall(LoadVector(f, path, "u_previous", ramp->u_previous));
+  ramp->have_tangent = s.have_tangent;
+  {
+    PetscInt     n, size;
+    PetscScalar *previous;
+    PetscCall(VecGetLocalSize(ramp->u_previous, &size));
+    PetscCall(FNRecordReadAlloc(f, path, "u_previous", sizeof(PetscScalar), size, &n, &previous));
+    PetscCheck(n == (UsesTangent(ramp) ? 0 : size), PETSC_COMM_SELF, PETSC_ERR_ARG_INCOMP, "%s: the run predicted each increment %s, these options %s (resume with the run's -ramp_predictor)", path, n ? "by the secant" : "along the tangent",
+               UsesTangent(ramp) ? "along the tangent" : "by the secant");
+    if (n) {
+      PetscScalar *a;
+      PetscCall(VecGetArrayWrite(ramp->u_previous, &a));
+      PetscCall(PetscArraycpy(a, previous, n));
+      PetscCall(VecRestoreArrayWrite(ramp->u_previous, &a));
+    }
+    PetscCall(PetscFree(previous));
+  }
   PetscCall(LoadVector(f, path, "tangent", ramp->tangent));
   if (ramp->fracture) PetscCall(FNFractureLoad(ramp->fracture, f, path));
-  ramp->walk                  = s.walk;
-  ramp->walk.path_length      = PathLength(ramp); /* of this run's path, which may have been extended */
-  ramp->path_index            = s.path_index;
-  ramp->factorizations_before = s.factorizations;
-  ramp->g0                    = s.g0;
-  ramp->nominal_g0            = s.nominal_g0;
-  ramp->t_start               = MPI_Wtime() - s.seconds;
-  ramp->have_tangent          = s.have_tangent;
-  ramp->summary               = s.summary;
-  ramp->last_row              = s.last_row;
+  PetscCall(FNEnergyLoad(ramp->energy, f, path));
+  PetscCall(FNEquilibriumLoad(ramp->eq, f, path));
+  ramp->walk             = s.walk;
+  ramp->walk.path_length = PathLength(ramp); /* of this run's path, which may have been extended */
+  ramp->path_index       = s.path_index;
+  ramp->g0               = s.g0;
+  ramp->nominal_g0       = s.nominal_g0;
+  ramp->t_start          = MPI_Wtime() - seconds;
+  ramp->summary          = s.summary;
+  ramp->last_row         = s.last_row;
   PetscCall(SetPrescribed(ramp, s.strain));
   PetscCall(FNEquilibriumScatter(ramp->eq, ramp->u));
   ramp->resumed = PETSC_TRUE;

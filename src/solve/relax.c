@@ -63,23 +63,40 @@ PetscErrorCode FNRelaxDestroy(FNRelax *relax)
   PetscFunctionReturn(0);
 }
 
+/* A free node's share of |g|^2, for ordering the nodes largest first. */
+typedef struct {
+  PetscReal share;
+  PetscInt  node;
+} NodeShare;
+
+/* Largest share first; equal shares by node index, so the region is a
+   function of g alone. */
+static int CompareShares(const void *a, const void *b)
+{
+  const NodeShare *x = (const NodeShare *)a, *y = (const NodeShare *)b;
+
+  if (x->share != y->share) return x->share > y->share ? -1 : 1;
+  return x->node < y->node ? -1 : x->node > y->node;
+}
+
 PetscErrorCode FNRelaxSelectRegion(FNRelax relax, const PetscScalar *g, PetscReal fraction, PetscInt max_nodes, PetscInt layers, PetscInt *n, PetscInt region[])
 {
   const FNEnergy e      = relax->energy;
   const PetscInt n_free = e->n_free;
-  PetscReal     *share, total = 0, covered = 0;
-  PetscInt      *order, core = 0, count;
+  NodeShare     *share;
+  PetscReal      total = 0, covered = 0;
+  PetscInt      *order, core        = 0, count;
 
   PetscFunctionBeginUser;
   *n = 0;
   PetscCall(PetscMalloc2(n_free, &share, n_free, &order));
   for (PetscInt i = 0; i < n_free; i++) {
-    share[i] = -(PetscSqr(g[3 * i]) + PetscSqr(g[3 * i + 1]) + PetscSqr(g[3 * i + 2])); /* ascending sort: largest first */
-    total -= share[i];
-    order[i] = i;
+    share[i] = (NodeShare){PetscSqr(g[3 * i]) + PetscSqr(g[3 * i + 1]) + PetscSqr(g[3 * i + 2]), i};
+    total += share[i].share;
   }
-  PetscCall(PetscSortRealWithPermutation(n_free, share, order));
-  while (core < n_free && core <= max_nodes && covered < fraction * total) covered -= share[order[core++]];
+  qsort(share, (size_t)n_free, sizeof(*share), CompareShares);
+  for (PetscInt i = 0; i < n_free; i++) order[i] = share[i].node;
+  while (core < n_free && core <= max_nodes && covered < fraction * total) covered += share[core++].share;
   if (total > 0 && core <= max_nodes) {
     /* Layers of neighbours through the Hessian's node rows. */
     for (PetscInt i = 0; i < core; i++) relax->local[order[i]] = 0;

@@ -15,6 +15,7 @@ struct _p_FNStability {
   FNCholmod chol; /* the preconditioner, or NULL (none) */
   Vec       guess;
   PetscBool have_guess;
+  PetscInt  seed; /* of LOBPCG's random start, drawn anew for each solve */
 };
 
 static PetscErrorCode ApplyFactor(PC pc, Vec b, Vec x)
@@ -51,6 +52,8 @@ PetscErrorCode FNStabilityCreate(FNCholmod chol, FNStability *stability_out)
   }
   PetscCall(PetscNew(&s));
   s->chol = chol;
+  s->seed = 1;
+  PetscCall(PetscOptionsGetInt(NULL, NULL, "-seed", &s->seed, NULL));
   PetscCall(EPSCreate(PETSC_COMM_SELF, &s->eps));
   PetscCall(EPSSetOptionsPrefix(s->eps, "stability_"));
   PetscCall(EPSSetProblemType(s->eps, EPS_HEP));
@@ -124,14 +127,23 @@ static PetscErrorCode LowestDense(Mat H, PetscReal *lambda, Vec v)
 
 /* EPSSolve with errors returned, not raised: LOBPCG breaks down when its
    search directions become dependent (a start that already is an
-   eigenvector). */
-static PetscErrorCode TrySolve(EPS eps, PetscBool *ok)
+   eigenvector). SLEPc's random vectors (a start without a guess, a
+   restart) come from a stream seeded afresh from -seed for every solve, so
+   a solve is a function of its matrix and start alone, not of how many
+   solves came before it (a resumed run has made fewer). */
+static PetscErrorCode TrySolve(FNStability s, PetscBool *ok)
 {
+  BV             bv;
+  PetscRandom    rng;
   PetscErrorCode ierr;
 
   PetscFunctionBeginUser;
+  PetscCall(EPSGetBV(s->eps, &bv));
+  PetscCall(BVGetRandomContext(bv, &rng));
+  PetscCall(PetscRandomSetSeed(rng, (unsigned long)s->seed + 3000017UL));
+  PetscCall(PetscRandomSeed(rng));
   PetscCall(PetscPushErrorHandler(PetscReturnErrorHandler, NULL));
-  ierr = EPSSolve(eps);
+  ierr = EPSSolve(s->eps);
   PetscCall(PetscPopErrorHandler());
   *ok = (PetscBool)(ierr == 0);
   PetscFunctionReturn(0);
@@ -155,11 +167,11 @@ PetscErrorCode FNStabilityLowest(FNStability s, Mat H, PetscReal *lambda, Vec v,
   if (!s->guess) PetscCall(MatCreateVecs(H, &s->guess, NULL));
   PetscCall(EPSSetOperators(s->eps, H, NULL));
   if (s->have_guess) PetscCall(EPSSetInitialSpace(s->eps, 1, &s->guess));
-  PetscCall(TrySolve(s->eps, &ok));
+  PetscCall(TrySolve(s, &ok));
   if (!ok) {
     /* Again from a random start. */
     PetscCall(EPSSetInitialSpace(s->eps, 0, NULL));
-    PetscCall(TrySolve(s->eps, &ok));
+    PetscCall(TrySolve(s, &ok));
     PetscCheck(ok, PETSC_COMM_SELF, PETSC_ERR_LIB, "LOBPCG failed twice on the Hessian's lowest eigenvalue");
   }
   PetscCall(EPSGetIterationNumber(s->eps, its));
@@ -185,5 +197,42 @@ PetscErrorCode FNStabilityLowest(FNStability s, Mat H, PetscReal *lambda, Vec v,
   s->have_guess = PETSC_TRUE;
   if (v) PetscCall(VecCopy(s->guess, v));
   PetscCall(PetscLogEventEnd(event_stability, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNStabilitySave(FNStability s, FILE *f)
+{
+  const PetscScalar *v = NULL;
+  PetscInt           n = 0;
+
+  PetscFunctionBeginUser;
+  if (s->have_guess) {
+    PetscCall(VecGetLocalSize(s->guess, &n));
+    PetscCall(VecGetArrayRead(s->guess, &v));
+  }
+  PetscCall(FNRecordWrite(f, "lowest_mode", sizeof(PetscScalar), n, v));
+  if (s->have_guess) PetscCall(VecRestoreArrayRead(s->guess, &v));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNStabilityLoad(FNStability s, Mat H, FILE *f, const char path[])
+{
+  PetscScalar *saved;
+  PetscInt     n, size;
+
+  PetscFunctionBeginUser;
+  PetscCall(MatGetSize(H, &size, NULL));
+  PetscCall(FNRecordReadAlloc(f, path, "lowest_mode", sizeof(PetscScalar), size, &n, &saved));
+  s->have_guess = (PetscBool)(n > 0);
+  if (!n) PetscFunctionReturn(0);
+  PetscCheck(n == size, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s: the lowest mode has %" PetscInt_FMT " entries, this network %" PetscInt_FMT " unknowns", path, n, size);
+  if (!s->guess) PetscCall(MatCreateVecs(H, &s->guess, NULL));
+  {
+    PetscScalar *v;
+    PetscCall(VecGetArrayWrite(s->guess, &v));
+    PetscCall(PetscArraycpy(v, saved, n));
+    PetscCall(VecRestoreArrayWrite(s->guess, &v));
+  }
+  PetscCall(PetscFree(saved));
   PetscFunctionReturn(0);
 }

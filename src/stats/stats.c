@@ -276,7 +276,7 @@ PetscErrorCode FNStatsCompute(PetscInt n, const FNCurve curves[], const FNStatsO
   PetscCall(PetscSortReal(st->n_sigma_c, st->sigma_c_sorted));
   PetscCall(FNWeibullFit(st->n_sigma_c, st->sigma_c_sorted, options->confidence, &st->weibull));
   PetscCall(PetscRandomCreate(PETSC_COMM_SELF, &rng));
-  PetscCall(PetscRandomSetType(rng, PETSCRAND48));
+  PetscCall(PetscRandomSetType(rng, PETSCRANDER48));
   PetscCall(PetscRandomSetSeed(rng, (unsigned long)options->seed));
   PetscCall(PetscRandomSeed(rng));
   PetscCall(FNWeibullBootstrap(st->n_sigma_c, st->sigma_c_sorted, options->bootstrap, rng, &st->weibull));

@@ -141,6 +141,6 @@ static PetscErrorCode View(FNTerm term, PetscViewer viewer)
 PetscErrorCode FNTermCreate_Bend(FNTerm term)
 {
   PetscFunctionBeginUser;
-  term->ops = (FNTermOps){Setup, NULL, Energy, Hessian, ElementState, View, NULL, NULL};
+  term->ops = (FNTermOps){Setup, NULL, Energy, Hessian, ElementState, View, NULL, NULL, NULL, NULL};
   PetscFunctionReturn(0);
 }

@@ -180,6 +180,27 @@ static PetscErrorCode LimitStep(FNTerm term, const PetscReal *x, const PetscReal
   PetscFunctionReturn(0);
 }
 
+/* The list is a function of the positions it was built at: those are its
+   state, and the list is built from them again. */
+static PetscErrorCode GetState(FNTerm term, PetscReal *state)
+{
+  const Repulsion *rep = (const Repulsion *)term->data;
+
+  PetscFunctionBeginUser;
+  PetscCheck(rep->builds > 0, PETSC_COMM_SELF, PETSC_ERR_ORDER, "The contact list has no state before it is built");
+  PetscCall(PetscArraycpy(state, rep->x_at_build, term->n_state));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode SetState(FNTerm term, const PetscReal *state)
+{
+  PetscBool changed;
+
+  PetscFunctionBeginUser;
+  PetscCall(BuildPairs(term, state, &changed));
+  PetscFunctionReturn(0);
+}
+
 static PetscErrorCode Setup(FNTerm term)
 {
   Repulsion *rep;
@@ -195,11 +216,12 @@ static PetscErrorCode Setup(FNTerm term)
   PetscCall(PetscOptionsReal("-repulsion_skin", "Extra distance beyond the repulsion's range kept in its pair list (um)", NULL, rep->skin, &rep->skin, NULL));
   PetscOptionsEnd();
   PetscCheck(rep->skin > 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-repulsion_skin %g: expected a positive distance", (double)rep->skin);
-  PetscCall(PetscMalloc1(3 * term->net->n_nodes, &rep->x_at_build));
+  PetscCall(PetscCalloc1(3 * term->net->n_nodes, &rep->x_at_build));
   rep->pair.potential     = Potential;
   rep->pair.reference_all = rep->range;
   term->data              = rep;
   term->npe               = 2;
+  term->n_state           = 3 * term->net->n_nodes;
   term->owns_elements     = PETSC_TRUE;
   PetscFunctionReturn(0);
 }
@@ -224,6 +246,6 @@ static PetscErrorCode Destroy(FNTerm term)
 PetscErrorCode FNTermCreate_Repulsion(FNTerm term)
 {
   PetscFunctionBeginUser;
-  term->ops = (FNTermOps){Setup, Update, FNPairTermEnergy, FNPairTermHessian, FNPairTermElementState, View, Destroy, LimitStep};
+  term->ops = (FNTermOps){Setup, Update, FNPairTermEnergy, FNPairTermHessian, FNPairTermElementState, View, Destroy, LimitStep, GetState, SetState};
   PetscFunctionReturn(0);
 }

@@ -3,7 +3,8 @@
 # strength, the break and avalanche files, the broken snapshot, the extra
 # curve columns; bad breaking options are rejected with one line. Then
 # fibrilnet ensemble: statistics of a few samples, the same after a kill and
-# a resume, and the same on 2 MPI ranks. Output: "ok NAME" / "not ok NAME: why".
+# a resume (on 2 MPI ranks: tests/e2e/reproducible_cli.sh). Output: "ok
+# NAME" / "not ok NAME: why".
 set -u
 cd "$(dirname "$0")/../.." || exit 2
 bin=${FIBRILNET:-bin/fibrilnet}
@@ -113,7 +114,7 @@ if [ "$status" -ne 0 ] && grep -q "after breaking .* more element(s) over thresh
   else echo "not ok fracture_stopped_avalanche_files_agree: breaks.csv $listed, curve.csv $in_curve, fracture.csv $in_summary, avalanches.csv $in_avalanches, broken.vtk lines agree: $lines_ok"; fi
 else echo "not ok fracture_stopped_avalanche_files_agree: the scene no longer stops in an avalanche (status $status: $(tail -c 200 "$tmp/err")); choose another that does"; fi
 
-# Ensembles: straight through, killed and resumed, on 2 ranks.
+# Ensembles: straight through, killed and resumed.
 ensemble="ensemble -samples 2 $scene $breaking -stats_strain_bin 0.005 -stats_bootstrap 99 -stats_plots false"
 # shellcheck disable=SC2086
 if "$bin" $ensemble -out "$tmp/e1" > "$tmp/e1.log" 2> "$tmp/err"; then echo "ok ensemble_runs"; else echo "not ok ensemble_runs: $(head -c 300 "$tmp/err")"; fi
@@ -131,11 +132,6 @@ pid=""
 "$bin" $ensemble -out "$tmp/e2" > "$tmp/e2.log" 2>&1
 if grep -q "done before: skipped" "$tmp/e2.log" && cmp -s "$tmp/e1/stats/summary.csv" "$tmp/e2/stats/summary.csv" && cmp -s "$tmp/e1/stats/samples.csv" "$tmp/e2/stats/samples.csv"; then echo "ok ensemble_resumed_gives_same_statistics"
 else echo "not ok ensemble_resumed_gives_same_statistics: $(grep -c skipped "$tmp/e2.log") skipped; $(diff "$tmp/e1/stats/summary.csv" "$tmp/e2/stats/summary.csv" | head -4 | tr '\n' '|')"; fi
-if command -v mpirun > /dev/null; then
-  # shellcheck disable=SC2086
-  if OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun -n 2 --oversubscribe "$bin" $ensemble -out "$tmp/e3" > "$tmp/e3.log" 2>&1 && cmp -s "$tmp/e1/stats/summary.csv" "$tmp/e3/stats/summary.csv"; then echo "ok ensemble_two_ranks_give_same_statistics"
-  else echo "not ok ensemble_two_ranks_give_same_statistics: $(tail -3 "$tmp/e3.log" | tr '\n' '|')"; fi
-else echo "ok ensemble_two_ranks_give_same_statistics # skip: mpirun not installed"; fi
 # A failing sample (its network cannot be placed with so few attempts: seed 2
 # fails, seed 3 does not) is recorded with its reason, the ensemble goes on
 # and ends on both ranks (none waits at a collective call).

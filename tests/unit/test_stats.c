@@ -480,7 +480,7 @@ int main(int argc, char **argv)
 
   PetscCall(PetscInitialize(&argc, &argv, NULL, NULL));
   PetscCall(PetscRandomCreate(PETSC_COMM_SELF, &rng));
-  PetscCall(PetscRandomSetType(rng, PETSCRAND48));
+  PetscCall(PetscRandomSetType(rng, PETSCRANDER48));
   PetscCall(PetscRandomSetSeed(rng, 20240517));
   PetscCall(PetscRandomSeed(rng));
   PetscCall(CheckUtilities());

@@ -20,7 +20,7 @@ static PetscErrorCode BuildSmallNetwork(PetscReal jitter, PetscReal link_strain,
   net->n_fibrils                          = F;
   PetscCall(FNNetworkAllocateNodes(net, F * L));
   PetscCall(PetscRandomCreate(PETSC_COMM_SELF, &rng));
-  PetscCall(PetscRandomSetType(rng, PETSCRAND48));
+  PetscCall(PetscRandomSetType(rng, PETSCRANDER48));
   PetscCall(PetscRandomSetSeed(rng, 7));
   PetscCall(PetscRandomSeed(rng));
   for (PetscInt f = 0; f < F; f++)
