@@ -27,6 +27,10 @@ PetscErrorCode FNFractureSetThresholds(FNFracture fracture, FNElementKind kind, 
 /* The largest strain / threshold over the intact elements at x (a value
    >= 1 means something is due to break), and the element attaining it. */
 PetscErrorCode FNFractureCriticalRatio(FNFracture fracture, const PetscReal *x, PetscReal *ratio, FNElementKind *kind, PetscInt *element);
+/* strain / threshold of every link (its strain measure's) and segment at x,
+   broken ones included: 0 where the element cannot break (its kind has no
+   threshold, or it lies in the gauge section's margin). For snapshots. */
+PetscErrorCode FNFractureElementRatios(FNFracture fracture, const PetscReal *x, PetscReal link_ratio[], PetscReal segment_ratio[]);
 /* Break location. A path of states x(s), s in [0, 1] from the last
    equilibrium to a predicted one (linear in s, so the critical ratio
    along it is cheap to evaluate): state_at gives x at s. */

@@ -4,6 +4,7 @@
 #pragma once
 #include <petsc.h>
 #include "fibrilnet/energy.h"
+#include "fibrilnet/fracture.h"
 
 /* The observables at one strain, in three CSV files in dir (created if
    missing), <s> the strain as %.4f (e.g. dir/angles_0.0500.csv):
@@ -28,9 +29,16 @@ PetscErrorCode FNObserve(FNEnergy energy, const PetscReal *x, PetscReal strain, 
    0 when there is no elastic energy. */
 PetscErrorCode FNFibrilEnergyFraction(FNEnergy energy, const PetscReal *x, PetscReal *fraction);
 
-/* Legacy ASCII VTK polydata of the network at x (ParaView opens it): nodes
-   as POINTS with point data fibril, grip (int) and bend_energy (pJ, bending
-   energy at the node); LINES the segments, then the link springs (link order,
-   FN_LINK_SPRINGS each), with cell data kind (int: 0 segment, 1 link spring),
-   strain ((r - rest)/rest) and energy (pJ) per line. */
-PetscErrorCode FNWriteVTK(FNEnergy energy, const PetscReal *x, const char path[]);
+/* The network at x as VTK polydata (ParaView opens it): legacy ASCII VTK,
+   or VTK XML PolyData when path ends in .vtp. Nodes are POINTS with point
+   data fibril, grip (int) and bend_energy (pJ, bending energy at the node);
+   LINES are the segments, then the link springs (link order,
+   FN_LINK_SPRINGS each), broken ones included, with cell data kind (int: 0
+   segment, 1 link spring), broken (int: 1 removed by fracture), strain
+   ((r - rest)/rest), strain_over_threshold (the element's strain over its
+   breaking threshold, a link's on each of its springs; 0 where it cannot
+   break or fracture is NULL) and energy (pJ; 0 when broken) per line. */
+PetscErrorCode FNWriteVTK(FNEnergy energy, FNFracture fracture, const PetscReal *x, const char path[]);
+/* A ParaView time series (.pvd): the n files (paths relative to the .pvd's
+   directory) with times[] (the strains) as their time steps. */
+PetscErrorCode FNWriteVTKSeries(const char path[], PetscInt n, const char *const files[], const PetscReal times[]);

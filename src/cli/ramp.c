@@ -81,6 +81,46 @@ static PetscErrorCode WriteDeformedNetwork(FNNetwork net, const PetscReal *x, co
   PetscFunctionReturn(0);
 }
 
+/* DIR/snapshots.pvd, a ParaView time series with the strain as time: the
+   snapshots reached so far (the -snapshot_strains some row of the run has
+   reached, so a resumed run lists those written before it), in strain
+   order, then, once the run reported its fracture, broken.vtp at the last
+   strain (a snapshot at that strain is the same state and gives way). */
+static PetscErrorCode WriteSnapshotSeries(const RampOutput *out, PetscBool broken, PetscReal broken_strain)
+{
+  const PetscInt n_max = out->n_snapshot + 1;
+  PetscReal     *strain;
+  char          *name, path[PETSC_MAX_PATH_LEN], last[32] = "";
+  const char   **files;
+  PetscInt       n = 0, kept = 0;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMalloc3(n_max, &strain, 32 * n_max, &name, n_max, &files));
+  for (PetscInt i = 0; i < out->n_snapshot; i++)
+    for (PetscInt r = 0; r < out->n_rows; r++)
+      if (IsListed(out->rows[r].strain, &out->snapshot[i], 1)) {
+        strain[n++] = out->snapshot[i];
+        break;
+      }
+  PetscCall(PetscSortReal(n, strain));
+  if (broken) PetscCall(PetscSNPrintf(last, sizeof(last), "snapshot_%.4f.vtp", (double)broken_strain));
+  for (PetscInt i = 0; i < n; i++) {
+    char *file = name + 32 * kept;
+    PetscCall(PetscSNPrintf(file, 32, "snapshot_%.4f.vtp", (double)strain[i]));
+    if ((kept && !strcmp(file, files[kept - 1])) || !strcmp(file, last)) continue; /* one file, one time */
+    files[kept]    = file;
+    strain[kept++] = strain[i];
+  }
+  if (broken) {
+    files[kept]    = "broken.vtp";
+    strain[kept++] = broken_strain;
+  }
+  PetscCall(PetscSNPrintf(path, sizeof(path), "%s/snapshots.pvd", out->dir));
+  if (kept) PetscCall(FNWriteVTKSeries(path, kept, files, strain));
+  PetscCall(PetscFree3(strain, name, files));
+  PetscFunctionReturn(0);
+}
+
 static PetscErrorCode Monitor(FNRamp ramp, const FNRampRow *row, const PetscReal *x, void *ctx)
 {
   RampOutput *out = (RampOutput *)ctx;
@@ -105,7 +145,10 @@ static PetscErrorCode Monitor(FNRamp ramp, const FNRampRow *row, const PetscReal
   if (IsListed(row->strain, out->observe, out->n_observe)) PetscCall(FNObserve(out->energy, x, row->strain, out->dir));
   if (IsListed(row->strain, out->snapshot, out->n_snapshot)) {
     PetscCall(PetscSNPrintf(path, sizeof(path), "%s/snapshot_%.4f.vtk", out->dir, (double)row->strain));
-    PetscCall(FNWriteVTK(out->energy, x, path));
+    PetscCall(FNWriteVTK(out->energy, out->fracture, x, path));
+    PetscCall(PetscSNPrintf(path, sizeof(path), "%s/snapshot_%.4f.vtp", out->dir, (double)row->strain));
+    PetscCall(FNWriteVTK(out->energy, out->fracture, x, path));
+    PetscCall(WriteSnapshotSeries(out, PETSC_FALSE, 0));
     if (out->net_out) {
       PetscCall(PetscSNPrintf(path, sizeof(path), "%s/snapshot_%.4f.net", out->dir, (double)row->strain));
       PetscCall(WriteDeformedNetwork(out->net, x, path));
@@ -371,7 +414,10 @@ static PetscErrorCode ReportFracture(FNRamp ramp, RampOutput *out)
   PetscCall(PetscSNPrintf(path, sizeof(path), "%s/fracture.csv", out->dir));
   PetscCall(FNFileWrite(path, WriteSummary, &s));
   PetscCall(PetscSNPrintf(path, sizeof(path), "%s/broken.vtk", out->dir));
-  PetscCall(FNWriteVTK(out->energy, x, path));
+  PetscCall(FNWriteVTK(out->energy, out->fracture, x, path));
+  PetscCall(PetscSNPrintf(path, sizeof(path), "%s/broken.vtp", out->dir));
+  PetscCall(FNWriteVTK(out->energy, out->fracture, x, path));
+  PetscCall(WriteSnapshotSeries(out, PETSC_TRUE, out->n_rows ? out->rows[out->n_rows - 1].strain : 0));
   PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%s: strength sigma_c %.6g MPa at strain %.6g; work %.6g MJ/m^3; broken: %" PetscInt_FMT " links, %" PetscInt_FMT " segments in %" PetscInt_FMT " avalanches (%s/breaks.csv, %s/broken.vtk)\n",
                         s.failed ? "failed" : "not failed", (double)s.peak_stress, (double)s.peak_strain, (double)s.work, s.broken_links, s.broken_segments, s.avalanches, out->dir, out->dir));
   PetscFunctionReturn(0);

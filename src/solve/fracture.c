@@ -556,3 +556,13 @@ PetscErrorCode FNFractureLoad(FNFracture f, FILE *file, const char path[])
   f->n_avalanches = f->max_avalanches = n_avalanches;
   PetscFunctionReturn(0);
 }
+
+PetscErrorCode FNFractureElementRatios(FNFracture f, const PetscReal *x, PetscReal link_ratio[], PetscReal segment_ratio[])
+{
+  const FNNetwork net = f->net;
+
+  PetscFunctionBeginUser;
+  for (PetscInt l = 0; l < net->n_links; l++) link_ratio[l] = f->link_threshold ? Ratio(LinkStrain(f, x, l), f->link_threshold[l]) : 0;
+  for (PetscInt s = 0; s < net->n_segments; s++) segment_ratio[s] = f->segment_threshold ? Ratio(SegmentStrain(f, x, s), f->segment_threshold[s]) : 0;
+  PetscFunctionReturn(0);
+}

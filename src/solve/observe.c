@@ -245,6 +245,7 @@ typedef struct {
   const PetscReal *x;
   PetscInt         n_lines;
   PetscReal       *strain, *energy; /* per line: segments, then link springs */
+  PetscReal       *ratio;           /* per line: strain / threshold of its element (0: cannot break) */
   PetscReal       *bend_energy;     /* per node: bending energy at the node (pJ) */
 } VTKData;
 
@@ -254,44 +255,105 @@ static PetscBool LineBroken(FNNetwork net, PetscInt l)
   return l < net->n_segments ? net->segment_broken[l] : net->link_broken[(l - net->n_segments) / FN_LINK_SPRINGS];
 }
 
-/* Broken elements are left out of the snapshot. */
+static const PetscInt *LineNodes(FNNetwork net, PetscInt l)
+{
+  return l < net->n_segments ? &net->segment[2 * l] : &net->link_spring[2 * (l - net->n_segments)];
+}
+
+static PetscInt BrokenLines(const VTKData *v)
+{
+  PetscInt n = 0;
+
+  for (PetscInt l = 0; l < v->n_lines; l++)
+    if (LineBroken(v->net, l)) n++;
+  return n;
+}
+
+/* The cell arrays, in file order: name, integer or not, value of line l. */
+#define VTK_CELL_ARRAYS 5
+static const char *const cell_array_name[VTK_CELL_ARRAYS] = {"kind", "broken", "strain", "strain_over_threshold", "energy"};
+
+static double CellValue(const VTKData *v, PetscInt a, PetscInt l)
+{
+  switch (a) {
+  case 0:
+    return l < v->net->n_segments ? 0 : 1;
+  case 1:
+    return LineBroken(v->net, l) ? 1 : 0;
+  case 2:
+    return (double)v->strain[l];
+  case 3:
+    return (double)v->ratio[l];
+  default:
+    return (double)v->energy[l];
+  }
+}
+
+#define VTK_POINT_ARRAYS 3
+static const char *const point_array_name[VTK_POINT_ARRAYS] = {"fibril", "grip", "bend_energy"};
+
+static double PointValue(const VTKData *v, PetscInt a, PetscInt n)
+{
+  return a == 0 ? (double)v->net->fibril[n] : a == 1 ? (double)v->net->grip[n] : (double)v->bend_energy[n];
+}
+
+/* Legacy ASCII VTK; every element is a line, broken ones flagged. */
 static PetscErrorCode WriteVTK(FILE *f, const void *ctx)
 {
   const VTKData  *v         = (const VTKData *)ctx;
   const FNNetwork net       = v->net;
   const PetscInt  n_springs = FN_LINK_SPRINGS * net->n_links;
-  PetscInt        n_lines   = 0;
 
   PetscFunctionBeginUser;
-  for (PetscInt l = 0; l < v->n_lines; l++)
-    if (!LineBroken(net, l)) n_lines++;
   fprintf(f, "# vtk DataFile Version 3.0\n");
-  fprintf(f, "fibrilnet network: %" PetscInt_FMT " nodes, %" PetscInt_FMT " segments, %" PetscInt_FMT " link springs, %" PetscInt_FMT " lines intact; um, pJ\n", net->n_nodes, net->n_segments, n_springs, n_lines);
+  fprintf(f, "fibrilnet network: %" PetscInt_FMT " nodes, %" PetscInt_FMT " segments, %" PetscInt_FMT " link springs, %" PetscInt_FMT " lines broken; um, pJ\n", net->n_nodes, net->n_segments, n_springs, BrokenLines(v));
   fprintf(f, "ASCII\nDATASET POLYDATA\n");
   fprintf(f, "POINTS %" PetscInt_FMT " double\n", net->n_nodes);
   for (PetscInt n = 0; n < net->n_nodes; n++) fprintf(f, "%.9g %.9g %.9g\n", (double)v->x[3 * n], (double)v->x[3 * n + 1], (double)v->x[3 * n + 2]);
-  fprintf(f, "LINES %" PetscInt_FMT " %" PetscInt_FMT "\n", n_lines, 3 * n_lines);
-  for (PetscInt l = 0; l < v->n_lines; l++) {
-    const PetscInt *pair = l < net->n_segments ? &net->segment[2 * l] : &net->link_spring[2 * (l - net->n_segments)];
-    if (!LineBroken(net, l)) fprintf(f, "2 %" PetscInt_FMT " %" PetscInt_FMT "\n", pair[0], pair[1]);
+  fprintf(f, "LINES %" PetscInt_FMT " %" PetscInt_FMT "\n", v->n_lines, 3 * v->n_lines);
+  for (PetscInt l = 0; l < v->n_lines; l++) fprintf(f, "2 %" PetscInt_FMT " %" PetscInt_FMT "\n", LineNodes(net, l)[0], LineNodes(net, l)[1]);
+  fprintf(f, "CELL_DATA %" PetscInt_FMT "\n", v->n_lines);
+  for (PetscInt a = 0; a < VTK_CELL_ARRAYS; a++) {
+    fprintf(f, "SCALARS %s %s 1\nLOOKUP_TABLE default\n", cell_array_name[a], a < 2 ? "int" : "double");
+    for (PetscInt l = 0; l < v->n_lines; l++) fprintf(f, "%.9g\n", CellValue(v, a, l));
   }
-  fprintf(f, "CELL_DATA %" PetscInt_FMT "\n", n_lines);
-  fprintf(f, "SCALARS kind int 1\nLOOKUP_TABLE default\n");
-  for (PetscInt l = 0; l < v->n_lines; l++)
-    if (!LineBroken(net, l)) fprintf(f, "%d\n", l < net->n_segments ? 0 : 1);
-  fprintf(f, "SCALARS strain double 1\nLOOKUP_TABLE default\n");
-  for (PetscInt l = 0; l < v->n_lines; l++)
-    if (!LineBroken(net, l)) fprintf(f, "%.9g\n", (double)v->strain[l]);
-  fprintf(f, "SCALARS energy double 1\nLOOKUP_TABLE default\n");
-  for (PetscInt l = 0; l < v->n_lines; l++)
-    if (!LineBroken(net, l)) fprintf(f, "%.9g\n", (double)v->energy[l]);
   fprintf(f, "POINT_DATA %" PetscInt_FMT "\n", net->n_nodes);
-  fprintf(f, "SCALARS fibril int 1\nLOOKUP_TABLE default\n");
-  for (PetscInt n = 0; n < net->n_nodes; n++) fprintf(f, "%" PetscInt_FMT "\n", net->fibril[n]);
-  fprintf(f, "SCALARS grip int 1\nLOOKUP_TABLE default\n");
-  for (PetscInt n = 0; n < net->n_nodes; n++) fprintf(f, "%" PetscInt_FMT "\n", net->grip[n]);
-  fprintf(f, "SCALARS bend_energy double 1\nLOOKUP_TABLE default\n");
-  for (PetscInt n = 0; n < net->n_nodes; n++) fprintf(f, "%.9g\n", (double)v->bend_energy[n]);
+  for (PetscInt a = 0; a < VTK_POINT_ARRAYS; a++) {
+    fprintf(f, "SCALARS %s %s 1\nLOOKUP_TABLE default\n", point_array_name[a], a < 2 ? "int" : "double");
+    for (PetscInt n = 0; n < net->n_nodes; n++) fprintf(f, "%.9g\n", PointValue(v, a, n));
+  }
+  PetscFunctionReturn(0);
+}
+
+/* The same content as VTK XML PolyData (ASCII), which ParaView's .pvd time
+   series can list (it reads XML files only). */
+static PetscErrorCode WriteVTP(FILE *f, const void *ctx)
+{
+  const VTKData  *v   = (const VTKData *)ctx;
+  const FNNetwork net = v->net;
+
+  PetscFunctionBeginUser;
+  fprintf(f, "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"0.1\" byte_order=\"LittleEndian\">\n<PolyData>\n");
+  fprintf(f, "<Piece NumberOfPoints=\"%" PetscInt_FMT "\" NumberOfVerts=\"0\" NumberOfLines=\"%" PetscInt_FMT "\" NumberOfStrips=\"0\" NumberOfPolys=\"0\">\n", net->n_nodes, v->n_lines);
+  fprintf(f, "<PointData Scalars=\"fibril\">\n");
+  for (PetscInt a = 0; a < VTK_POINT_ARRAYS; a++) {
+    fprintf(f, "<DataArray type=\"%s\" Name=\"%s\" format=\"ascii\">\n", a < 2 ? "Int32" : "Float64", point_array_name[a]);
+    for (PetscInt n = 0; n < net->n_nodes; n++) fprintf(f, "%.9g\n", PointValue(v, a, n));
+    fprintf(f, "</DataArray>\n");
+  }
+  fprintf(f, "</PointData>\n<CellData Scalars=\"kind\">\n");
+  for (PetscInt a = 0; a < VTK_CELL_ARRAYS; a++) {
+    fprintf(f, "<DataArray type=\"%s\" Name=\"%s\" format=\"ascii\">\n", a < 2 ? "Int32" : "Float64", cell_array_name[a]);
+    for (PetscInt l = 0; l < v->n_lines; l++) fprintf(f, "%.9g\n", CellValue(v, a, l));
+    fprintf(f, "</DataArray>\n");
+  }
+  fprintf(f, "</CellData>\n<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n");
+  for (PetscInt n = 0; n < net->n_nodes; n++) fprintf(f, "%.9g %.9g %.9g\n", (double)v->x[3 * n], (double)v->x[3 * n + 1], (double)v->x[3 * n + 2]);
+  fprintf(f, "</DataArray>\n</Points>\n<Lines>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n");
+  for (PetscInt l = 0; l < v->n_lines; l++) fprintf(f, "%" PetscInt_FMT " %" PetscInt_FMT "\n", LineNodes(net, l)[0], LineNodes(net, l)[1]);
+  fprintf(f, "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n");
+  for (PetscInt l = 0; l < v->n_lines; l++) fprintf(f, "%" PetscInt_FMT "\n", 2 * (l + 1));
+  fprintf(f, "</DataArray>\n</Lines>\n</Piece>\n</PolyData>\n</VTKFile>\n");
   PetscFunctionReturn(0);
 }
 
@@ -320,27 +382,76 @@ static PetscErrorCode PairLineState(FNEnergy energy, const char name[], const Pe
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode FNWriteVTK(FNEnergy energy, const PetscReal *x, const char path[])
+PetscErrorCode FNWriteVTK(FNEnergy energy, FNFracture fracture, const PetscReal *x, const char path[])
 {
   const FNNetwork net       = energy->net;
   const PetscInt  n_springs = FN_LINK_SPRINGS * net->n_links;
   VTKData         v;
-  PetscReal      *bend;
+  PetscReal      *bend, *link_ratio;
+  size_t          length;
 
   PetscFunctionBeginUser;
   v.net     = net;
   v.x       = x;
   v.n_lines = net->n_segments + n_springs;
-  PetscCall(PetscMalloc2(PetscMax(v.n_lines, 1), &v.strain, PetscMax(v.n_lines, 1), &v.energy));
+  PetscCall(PetscMalloc3(PetscMax(v.n_lines, 1), &v.strain, PetscMax(v.n_lines, 1), &v.energy, PetscMax(v.n_lines, 1), &v.ratio));
   PetscCall(PetscCalloc1(PetscMax(net->n_nodes, 1), &v.bend_energy));
   PetscCall(PairLineState(energy, "stretch", x, net->n_segments, net->segment, net->segment_rest, v.strain, v.energy));
   PetscCall(PairLineState(energy, "link", x, n_springs, net->link_spring, net->link_rest, v.strain + net->n_segments, v.energy + net->n_segments));
   PetscCall(TermElementState(energy, "bend", net->n_bends, x, &bend, NULL));
   if (bend)
     for (PetscInt b = 0; b < net->n_bends; b++) v.bend_energy[net->bend[3 * b + 1]] += bend[b];
-  PetscCall(FNFileWrite(path, WriteVTK, &v));
+  /* The critical ratio per element, on each of a link's springs; a broken
+     element carries no energy (its terms are gone), its strain is the
+     distance its ends have moved apart. */
+  PetscCall(PetscArrayzero(v.ratio, v.n_lines));
+  if (fracture) {
+    PetscCall(PetscMalloc1(PetscMax(net->n_links, 1), &link_ratio));
+    PetscCall(FNFractureElementRatios(fracture, x, link_ratio, v.ratio));
+    for (PetscInt k = 0; k < n_springs; k++) v.ratio[net->n_segments + k] = link_ratio[k / FN_LINK_SPRINGS];
+    PetscCall(PetscFree(link_ratio));
+  }
+  for (PetscInt l = 0; l < v.n_lines; l++) {
+    v.ratio[l] += 0; /* no -0 in the file */
+    if (LineBroken(net, l)) {
+      const PetscReal rest = l < net->n_segments ? net->segment_rest[l] : net->link_rest[l - net->n_segments];
+      PetscReal       d[3], r;
+      PetscCall(FNSeparation(x, LineNodes(net, l)[0], LineNodes(net, l)[1], d, &r));
+      v.strain[l] = (r - rest) / rest;
+      v.energy[l] = 0;
+    }
+  }
+  PetscCall(PetscStrlen(path, &length));
+  PetscCall(FNFileWrite(path, length > 4 && !strcmp(path + length - 4, ".vtp") ? WriteVTP : WriteVTK, &v));
   PetscCall(PetscFree(bend));
-  PetscCall(PetscFree2(v.strain, v.energy));
+  PetscCall(PetscFree3(v.strain, v.energy, v.ratio));
   PetscCall(PetscFree(v.bend_energy));
+  PetscFunctionReturn(0);
+}
+
+/* A ParaView collection: one DataSet per file, its time the strain. */
+typedef struct {
+  PetscInt           n;
+  const char *const *files;
+  const PetscReal   *times;
+} Series;
+
+static PetscErrorCode WriteSeries(FILE *f, const void *ctx)
+{
+  const Series *s = (const Series *)ctx;
+
+  PetscFunctionBeginUser;
+  fprintf(f, "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n<Collection>\n");
+  for (PetscInt i = 0; i < s->n; i++) fprintf(f, "<DataSet timestep=\"%.10g\" group=\"\" part=\"0\" file=\"%s\"/>\n", (double)s->times[i], s->files[i]);
+  fprintf(f, "</Collection>\n</VTKFile>\n");
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNWriteVTKSeries(const char path[], PetscInt n, const char *const files[], const PetscReal times[])
+{
+  Series s = {n, files, times};
+
+  PetscFunctionBeginUser;
+  PetscCall(FNFileWrite(path, WriteSeries, &s));
   PetscFunctionReturn(0);
 }

@@ -109,7 +109,7 @@ if [ "$status" -ne 0 ] && grep -q "after breaking .* more element(s) over thresh
   in_avalanches=$(awk -F, 'NR > 1 { n += $3 } END { print n + 0 }' "$tmp/stop/avalanches.csv")
   links=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next } { print $c["broken_links"] }' "$tmp/stop/fracture.csv")
   segments=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next } { print $c["broken_segments"] }' "$tmp/stop/fracture.csv")
-  lines_ok=$(sed -n 2p "$tmp/stop/broken.vtk" | awk -v l="$links" -v s="$segments" '{ for (i = 1; i <= NF; i++) { if ($(i + 1) ~ /^segments/) g = $i; if ($(i + 1) == "link") k = $i; if ($(i + 1) == "lines") n = $i } print (n == g - s + k - 4 * l) }')
+  lines_ok=$(sed -n 2p "$tmp/stop/broken.vtk" | awk -v l="$links" -v s="$segments" '{ for (i = 1; i <= NF; i++) if ($(i + 1) == "lines" && $(i + 2) ~ /^broken/) n = $i; print (n == s + 4 * l) }')
   if [ "$listed" -gt 0 ] && [ "$listed" -eq "$in_curve" ] && [ "$listed" -eq "$in_summary" ] && [ "$listed" -eq "$in_avalanches" ] && [ "$lines_ok" = 1 ]; then echo "ok fracture_stopped_avalanche_files_agree"
   else echo "not ok fracture_stopped_avalanche_files_agree: breaks.csv $listed, curve.csv $in_curve, fracture.csv $in_summary, avalanches.csv $in_avalanches, broken.vtk lines agree: $lines_ok"; fi
 else echo "not ok fracture_stopped_avalanche_files_agree: the scene no longer stops in an avalanche (status $status: $(tail -c 200 "$tmp/err")); choose another that does"; fi

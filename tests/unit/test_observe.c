@@ -330,7 +330,7 @@ static PetscErrorCode CheckDisplaced(const char *dir)
 
   /* VTK: 6 points, 4 segments then 4 link springs. */
   PetscCall(Path(dir, "network.vtk", path));
-  PetscCall(FNWriteVTK(energy, x, path));
+  PetscCall(FNWriteVTK(energy, NULL, x, path));
   PetscCall(ReadVTK(path, &vtk));
   CheckReport((PetscBool)(vtk.parsed && vtk.n_points == 6 && vtk.n_lines == 8 && vtk.line_size == 24 && vtk.bad_cells == 0 && vtk.n_cell_data == 8 && vtk.n_point_data == 6 && vtk.cell_found == 7 && vtk.point_found == 7), "vtk_counts_consistent",
               "parsed %d, POINTS %" PetscInt_FMT ", LINES %" PetscInt_FMT " %" PetscInt_FMT ", bad cells %" PetscInt_FMT ", CELL_DATA %" PetscInt_FMT ", POINT_DATA %" PetscInt_FMT ", arrays %" PetscInt_FMT "/%" PetscInt_FMT, (int)vtk.parsed,
@@ -387,7 +387,7 @@ static PetscErrorCode CheckEmptyAndZero(const char *dir)
   PetscCall(FNFibrilEnergyFraction(energy, x, &fraction));
   CheckReport((PetscBool)(fraction == 1), "no_links_fraction_one", "fraction %.17g", (double)fraction);
   PetscCall(Path(dir, "network_no_links.vtk", path));
-  PetscCall(FNWriteVTK(energy, x, path));
+  PetscCall(FNWriteVTK(energy, NULL, x, path));
   PetscCall(ReadVTK(path, &vtk));
   CheckReport((PetscBool)(vtk.parsed && vtk.n_points == 6 && vtk.n_lines == 4 && vtk.n_cell_data == 4), "no_links_vtk_counts", "parsed %d, POINTS %" PetscInt_FMT ", LINES %" PetscInt_FMT, (int)vtk.parsed, vtk.n_points, vtk.n_lines);
   PetscCall(FNEnergyDestroy(&energy));
@@ -411,7 +411,7 @@ static PetscErrorCode CheckEmptyAndZero(const char *dir)
   PetscCall(FNSeparation(x, 1, 2, d, &r));
   strain1 = (r - 0.15) / 0.15;
   PetscCall(Path(dir, "network_repulsion.vtk", path));
-  PetscCall(FNWriteVTK(energy, x, path));
+  PetscCall(FNWriteVTK(energy, NULL, x, path));
   PetscCall(ReadVTK(path, &vtk));
   CheckReport((PetscBool)(vtk.parsed && vtk.n_lines == 8 && vtk.cell[2][0] == 0 && CheckClose(vtk.cell[1][1], strain1, 1e-8, strain1)), "absent_terms_vtk_geometric_strain_zero_energy", "parsed %d, energy %g, strain %.17g (want %.17g)",
               (int)vtk.parsed, (double)vtk.cell[2][0], (double)vtk.cell[1][1], (double)strain1);
