@@ -319,7 +319,8 @@ PetscErrorCode FNCommandEnsemble(void)
   PetscCall(PetscOptionsReal("-vary_link_k", "Coefficient of variation of the link stiffness between samples (log-normal; 0: fixed)", NULL, v.link_k_cv, &v.link_k_cv, NULL));
   PetscCall(PetscOptionsReal("-vary_break_strain", "Coefficient of variation of the breaking thresholds' scale between samples (log-normal; 0: fixed)", NULL, v.break_strain_cv, &v.break_strain_cv, NULL));
   PetscOptionsEnd();
-  PetscCheck(given && samples >= 1, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE, "-samples %" PetscInt_FMT ": expected a number of samples >= 1", samples);
+  PetscCall(PetscOptionsHasHelp(NULL, &help));
+  PetscCheck(help || (given && samples >= 1), PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE, "-samples %" PetscInt_FMT ": expected a number of samples >= 1", samples);
   PetscCheck(v.link_prob_cv >= 0 && v.link_k_cv >= 0 && v.break_strain_cv >= 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE, "-vary_*: expected coefficients of variation >= 0");
   /* Nominal values: as given, or the defaults of the modules that read them. */
   v.link_prob = FN_DEFAULT_LINK_PROBABILITY;
@@ -332,7 +333,6 @@ PetscErrorCode FNCommandEnsemble(void)
   PetscCheck(v.break_strain_cv == 0 || link_given || fibril_given, PETSC_COMM_WORLD, PETSC_ERR_ARG_WRONG, "-vary_break_strain needs -break_link_strain or -break_fibril_strain");
   if (!link_given && !fibril_given) PetscCall(PetscPrintf(PETSC_COMM_WORLD, "fibrilnet: warning: breaking is off (no -break_link_strain or -break_fibril_strain): samples run to -strain_max and sigma_c is the largest stress reached\n"));
   PetscCall(FNStatsOptionsFromOptions(PETSC_COMM_WORLD, &stats_options));
-  PetscCall(PetscOptionsHasHelp(NULL, &help));
   if (help) PetscFunctionReturn(0);
   if (rank == 0) PetscCall(FNMakeDirectory(dir));
   PetscCallMPI(MPI_Barrier(PETSC_COMM_WORLD));

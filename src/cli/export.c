@@ -8,12 +8,19 @@ PetscErrorCode FNCommandExport(void)
   FNNetwork   net;
   char        out[PETSC_MAX_PATH_LEN] = "lammps";
   PetscMPIInt rank;
+  PetscBool   help;
 
   PetscFunctionBeginUser;
   PetscCall(FNNetworkFromOptions(PETSC_COMM_WORLD, &net));
   PetscOptionsBegin(PETSC_COMM_WORLD, NULL, "LAMMPS export", NULL);
   PetscCall(PetscOptionsString("-out", "Directory for network.data, in.energy, in.minimize, in.dynamics (created if missing)", NULL, out, out, sizeof(out), NULL));
   PetscOptionsEnd();
+  /* -help lists the options and writes nothing. */
+  PetscCall(PetscOptionsHasHelp(NULL, &help));
+  if (help) {
+    PetscCall(FNNetworkDestroy(&net));
+    PetscFunctionReturn(0);
+  }
   /* Every rank holds the whole network; one writes it. */
   PetscCallMPI(MPI_Comm_rank(PETSC_COMM_WORLD, &rank));
   if (rank == 0) PetscCall(FNNetworkExportLammps(net, out));

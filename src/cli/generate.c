@@ -5,6 +5,7 @@ PetscErrorCode FNCommandGenerate(void)
 {
   char      path[PETSC_MAX_PATH_LEN] = "network.txt";
   FNNetwork net;
+  PetscBool help;
 
   PetscFunctionBeginUser;
   PetscOptionsBegin(PETSC_COMM_WORLD, NULL, "fibrilnet generate", NULL);
@@ -12,8 +13,12 @@ PetscErrorCode FNCommandGenerate(void)
   PetscOptionsEnd();
   PetscCall(FNNetworkGenerate(PETSC_COMM_WORLD, &net));
   PetscCall(FNNetworkReport(net, PETSC_VIEWER_STDOUT_WORLD));
-  PetscCall(FNNetworkWrite(net, path));
-  PetscCall(PetscPrintf(PETSC_COMM_WORLD, "wrote %s\n", path));
+  /* -help lists the options (generation reads them) and writes nothing. */
+  PetscCall(PetscOptionsHasHelp(NULL, &help));
+  if (!help) {
+    PetscCall(FNNetworkWrite(net, path));
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD, "wrote %s\n", path));
+  }
   PetscCall(FNNetworkDestroy(&net));
   PetscFunctionReturn(0);
 }
