@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Renders a ramp's output as PNG pictures, headless, with gnuplot alone:
-#   doc/render.sh network FILE.vtk OUT.png [FIELD]   the network of one VTK file
+#   doc/render.sh network FILE.vtk OUT.png [FIELD [TITLE]]   one VTK file
 #   doc/render.sh curve DIR OUT.png                  DIR/curve.csv to failure
 #   doc/render.sh series DIR                         every file DIR/snapshots.pvd
 #                                                    lists, DIR/<name>.png each,
@@ -79,14 +79,17 @@ render_network() {
     }' "$vtk"
   read -r nseg nspr nbroken lo hi xmin xmax ymin ymax zmin zmax < "$tmp/info"
   [ "$nseg" -gt 0 ] || [ "$nspr" -gt 0 ] || die "$vtk: no intact element to draw"
-  touch "$tmp/segments" "$tmp/springs"
+  # Springs thin and grey under the segments; an empty set is left out.
+  plots=""
+  [ "$nspr" -gt 0 ] && plots="\"$tmp/springs\" using 1:2:3 with lines lc rgb \"#b0b0b0\" lw 0.4"
+  [ "$nseg" -gt 0 ] && plots="${plots:+$plots, }\"$tmp/segments\" using 1:2:3:4 with lines lc palette lw 1.6"
   # strain_over_threshold: 0 to 1 (1 = at the threshold); others: their range.
   if [ "$field" = strain_over_threshold ]; then lo=0 hi=1; fi
   gnuplot <<EOF || die "gnuplot failed on $vtk"
-set terminal pngcairo size 900,1100 font "sans,13" noenhanced
+set terminal pngcairo size 720,880 font "sans,11" noenhanced
 set output "$png"
 set label 10 "${title:-$(basename "$vtk")}: $nseg segments, $((nspr / 4)) links intact, $nbroken lines broken" at screen 0.5, 0.975 center
-set view 78, 22, 1.05, 1
+set view 84, 8, 0.92, 1
 set view equal xyz
 set xrange [$xmin:$xmax]
 set yrange [$zmin:$zmax]
@@ -104,8 +107,7 @@ set cblabel "$field" offset 1,0
 set palette defined (0 "#9ecae1", 0.45 "#3182bd", 0.75 "#fd8d3c", 1 "#a50f15")
 set colorbox user origin 0.86,0.25 size 0.025,0.5
 unset key
-splot "$tmp/springs" using 1:2:3 with lines lc rgb "#b0b0b0" lw 0.4, \
-      "$tmp/segments" using 1:2:3:4 with lines lc palette lw 1.6
+splot $plots
 EOF
 }
 
@@ -118,7 +120,7 @@ render_curve() {
   peak=$(awk -F, 'NR > 1 && $2 > s { s = $2; e = $1 } END { printf "%.6g %.6g", e, s }' "$csv")
   set -- $peak
   gnuplot <<EOF || die "gnuplot failed on $csv"
-set terminal pngcairo size 900,600 font "sans,13" noenhanced
+set terminal pngcairo size 720,480 font "sans,11" noenhanced
 set output "$png"
 set datafile separator ","
 set xlabel "strain (%)"
@@ -127,7 +129,7 @@ set grid
 set key top left
 set label 1 sprintf("σ_c = %.2f MPa at %.2f %%", $2, 100 * $1) at 100 * $1, $2 offset -2,1.2 right
 plot "$csv" every ::1 using (100 * \$1):2 with lines lw 2 lc rgb "#3b4cc0" title "$(basename "$(cd "$dir" && pwd)")/curve.csv", \
-     "< echo '$1 $2'" using (100 * \$1):2 with points pt 7 ps 1.5 lc rgb "#b40426" notitle
+     "< echo '$1,$2'" using (100 * \$1):2 with points pt 7 ps 1.5 lc rgb "#b40426" notitle
 EOF
 }
 
@@ -151,7 +153,7 @@ render_series() {
 
 [ $# -ge 1 ] || usage
 case $1 in
-  network) [ $# -ge 3 ] || usage; render_network "$2" "$3" "${4:-}" ;;
+  network) [ $# -ge 3 ] && [ $# -le 5 ] || usage; render_network "$2" "$3" "${4:-}" "${5:-}" ;;
   curve) [ $# -eq 3 ] || usage; render_curve "$2" "$3" ;;
   series) [ $# -eq 2 ] || usage; render_series "$2" ;;
   *) usage ;;
