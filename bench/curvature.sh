@@ -3,9 +3,9 @@
 # density (petsc-options/paper-1500.opts) of increasing length, ramped
 # without breaking, with how often CG met negative curvature (the Hessian
 # indefinite: buckling), how often the line search had to cut the Newton
-# step and how often it relaxed a region alone (nonlinear elimination, README:
-# The strain ramp). Iteration counts are deterministic, so runs of different days
-# compare; the wall time is only a guide (README, The strain ramp).
+# step and how often it relaxed a region alone (nonlinear elimination,
+# doc/ramp.md). Iteration counts are deterministic, so runs of different days
+# compare; the wall time is only a guide (bench/RESULTS.md).
 # Usage: [OUT=DIR] [STRAIN=0.0125] bench/curvature.sh [fibrils:length ...]
 #   default scenes 400:8 750:15 1500:30 (box 7.5 x length x 3.75 um)
 set -eu

@@ -5,7 +5,7 @@
 # scene; SAMPLES and SCENE override the defaults (e.g. a small scene, to see
 # the speed-up in minutes).
 # Usage: [SAMPLES=30] [SCENE="-options_file petsc-options/paper-750.opts ..."] bench/ensemble.sh [more options]
-# The small scene of the README's figures:
+# The small scene of bench/RESULTS.md's figures:
 #   SAMPLES=16 SCENE="-fibrils 40 -nodes_per_fibril 11 -box 1.2,2.4,1.2 -grip_width 0.3
 #     -strain_max 0.4 -strain_step 0.04 -break_link_strain 0.1 -break_disorder uniform
 #     -failure_stress_fraction 0.7 -stats_strain_bin 0.005 -stats_bootstrap 99" bench/ensemble.sh

@@ -6,10 +6,9 @@
 # with it too, one after the other, and the ratios (baseline / this) are
 # printed: compare the two in one invocation, not against a figure from
 # another day. The default scene is the 400-fibril sample of the paper's
-# density (README, Fracture) as it was before stop 19, without the gauge
-# section (-break_grip_margin 0: 3 um at each end would leave 2 um of its
-# 8 um breakable), so that its figures compare with earlier stops'; the
-# paper's sample itself is
+# density (doc/fracture.md), without the gauge section (-break_grip_margin 0:
+# 3 um at each end would leave 2 um of its 8 um breakable), the sample of
+# bench/RESULTS.md's figures; the paper's sample itself is
 # `bench/failure.sh -options_file petsc-options/paper-1500.opts`. Set OUT=DIR
 # to keep the runs. Columns of curve.csv and
 # fracture.csv are read by their header names.

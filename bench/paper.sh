@@ -71,7 +71,7 @@ if [ "${SMOKE:-0}" = 1 ]; then
   strength=(-fibrils 40 "${small[@]}" -strain_max 0.4 -strain_step 0.04 -break_link_strain 0.1 -break_disorder uniform -failure_stress_fraction 0.7)
 fi
 # the ramps' end at each size: the half-density network's solve crawls past
-# 2.5 % strain (README: The strain ramp, Known limits)
+# 2.5 % strain (doc/ramp.md, Limits)
 emax_750=${EMAX_750:-0.02}
 emax_1500=${EMAX_1500:-0.04}
 spread_samples=${SPREAD_SAMPLES:-4}
@@ -509,7 +509,7 @@ matters).
 This run ramps the paper's 750-fibril (half density) and 1500-fibril
 networks in the 7.5 × 30 × 3.75 µm box in 0.5 % increments (equilibria to
 |g| ≤ 1e-6 g0) to strain $emax_750 at 750 fibrils (past 2.5 % the
-half-density network's solve crawls: README, The strain ramp, Known limits)
+half-density network's solve crawls: doc/ramp.md, Limits)
 and $emax_1500 at 1500, with fewer points than the paper's: link
 probabilities ${probs_750//,/, } at 750 fibrils and ${probs_1500//,/, } at 1500, link stiffnesses
 ${ks_750//,/, } N/m at 750 and ${ks_1500//,/, } at 1500, bilinear links at ${bilinear//,/ and }. The paper's
@@ -663,8 +663,7 @@ $fracture_samples samples (seeds 1–$fracture_samples) $(if [ "$strength_fibril
 µm, thresholds 12 % and 15 %, ±20 % per element, no gauge section) ramped
 to 0.95 of their peak, on $ranks ranks in $(cut -d' ' -f1 "$runs/strength/wall" 2> /dev/null || echo "?") s. The sample is shorter
 than the paper's 30 µm so that an ensemble runs in minutes (\`FULL=1\` runs
-the paper's own sample to failure, hours each; README, Fracture: what a
-run to failure costs)."
+the paper's own sample to failure, hours each; bench/RESULTS.md, failure.sh)."
 else
   echo "of the paper's 1500-fibril default scene (thresholds 12 % and 15 %,
 ±20 % per element, a 3 µm gauge section) ramped to failure, on $ranks ranks

@@ -71,7 +71,7 @@ PetscErrorCode FNNetworkReport(FNNetwork net, PetscViewer viewer);
 #define FN_DEFAULT_LINK_PROBABILITY 0.5
 PetscErrorCode FNNetworkGenerate(MPI_Comm comm, FNNetwork *net);
 
-/* The network file (README documents the format). */
+/* The network file (doc/files.md documents the format). */
 PetscErrorCode FNNetworkWrite(FNNetwork net, const char path[]);
 PetscErrorCode FNNetworkRead(MPI_Comm comm, const char path[], FNNetwork *net);
 /* -net FILE if given, otherwise a generated network. */

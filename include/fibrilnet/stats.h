@@ -10,7 +10,7 @@
    bootstrap p-values, and the least-squares regression of sigma_c on E*.
    Units everywhere: strain as a fraction, stress and moduli in MPa. A value
    that cannot be computed is NaN (written as an empty CSV field, "n/a" in
-   tables). The README's "Statistics (`analyze`)" section documents the
+   tables). doc/statistics.md documents the
    choices. */
 #pragma once
 #include <petsc.h>
@@ -199,7 +199,7 @@ PetscReal FNNormalQuantile(PetscReal p);
 typedef struct {
   PetscReal strain_bin;                  /* bin width (fraction), -stats_strain_bin 0.01 */
   PetscReal fit_strain_max;              /* -stats_fit_strain_max: end of the E(eps) fit range; 0 = automatic */
-  PetscReal fit_modulus_fraction;        /* -stats_fit_modulus_fraction 0.75: automatic end, see README */
+  PetscReal fit_modulus_fraction;        /* -stats_fit_modulus_fraction 0.75: automatic end, see doc/statistics.md */
   PetscReal confidence;                  /* -stats_confidence 0.95 */
   PetscInt  bootstrap;                   /* -stats_bootstrap 999: replicates for the GOF p-values and the interval thresholds */
   PetscInt  seed;                        /* -seed 1: the bootstrap's random draws */

@@ -1,4 +1,4 @@
-/* The plain-text network file (format in README.md). Reading checks every
+/* The plain-text network file (format in doc/files.md). Reading checks every
    record and names the file line at fault; writing goes through a temporary
    file and a rename, so an existing file is never left half-written. */
 #include "fibrilnet.h"

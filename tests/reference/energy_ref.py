@@ -2,7 +2,7 @@
 """Independent reference for fibrilnet's network energy and gradient.
 
 Pure Python (standard library only). Written from the model specification
-(doc/model.md) and the network file format in README.md alone, not from the C
+(doc/model.md) and the network file format in doc/files.md alone, not from the C
 sources, so that the two can be compared.
 
 Usage:
