@@ -451,7 +451,8 @@ PetscErrorCode FNCommandRamp(void)
   PetscCall(FNOptionsCheckRealList("-snapshot_strains"));
   PetscCall(FNOptionsListLength("-observe_strains", &out.n_observe));
   PetscCall(FNOptionsListLength("-snapshot_strains", &out.n_snapshot));
-  PetscCall(PetscMalloc2(PetscMax(out.n_observe, 1), &out.observe, PetscMax(out.n_snapshot, 1), &out.snapshot));
+  /* Zeroed: -help shows the first entry as the default. */
+  PetscCall(PetscCalloc2(PetscMax(out.n_observe, 1), &out.observe, PetscMax(out.n_snapshot, 1), &out.snapshot));
   PetscOptionsBegin(PETSC_COMM_WORLD, NULL, "fibrilnet ramp", NULL);
   PetscCall(PetscOptionsString("-out", "Directory for curve.csv, observables and snapshots", NULL, out.dir, out.dir, sizeof(out.dir), NULL));
   PetscCall(PetscOptionsRealArray("-observe_strains", "Strains at which to write the paper's observables (angles, energy per fibril and link)", NULL, out.observe, &out.n_observe, NULL));
