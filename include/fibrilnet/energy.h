@@ -102,5 +102,10 @@ PetscErrorCode FNEnergyHessianPattern(FNEnergy energy, const PetscReal *x, Petsc
    Nothing is zeroed; the pattern must be current at x. */
 PetscErrorCode FNEnergyAddHessianValues(FNEnergy energy, const PetscReal *x, PetscScalar values[]);
 PetscErrorCode FNEnergyView(FNEnergy energy, PetscViewer viewer);
+/* The contacts a step over the free nodes (3 per free node; the move is
+   sign * step) from x would engage that the Newton model at x misses
+   (FNTermOps.engaging), into list (emptied first); node indices are
+   network nodes. */
+PetscErrorCode FNEnergyEngaging(FNEnergy energy, const PetscReal *x, PetscReal sign, const PetscScalar *step, FNEngagements *list);
 /* Index in energy->term[] of the term called name, -1 when -terms left it out. */
 PetscInt FNEnergyTermIndex(FNEnergy energy, const char name[]);

@@ -57,6 +57,9 @@ void FNNetworkGripEdges(FNNetwork net, PetscReal *top_of_fixed, PetscReal *botto
 /* Fraction of nodes in the connected cluster (segments and link springs) that
    joins the fixed grip to the moving grip; 0 when none does. */
 PetscErrorCode FNNetworkSpanningFraction(FNNetwork net, PetscReal *fraction);
+/* The connected clusters (through intact segments and link springs) that
+   the nodes marked in member[] form among themselves. */
+PetscErrorCode FNNetworkCountClusters(FNNetwork net, const PetscBool member[], PetscInt *clusters);
 /* Separation d = x_q - x_p and its length; errors out on coincident nodes,
    whose direction (and so force) is undefined. */
 PetscErrorCode FNSeparation(const PetscReal *x, PetscInt p, PetscInt q, PetscReal d[3], PetscReal *r);

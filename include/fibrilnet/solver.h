@@ -20,9 +20,17 @@ typedef struct {
   PetscReal seconds;                          /* since the ramp started */
   PetscReal progress;                         /* fraction of the strain path done */
   PetscReal lowest_curvature;                 /* N/m: the Hessian's lowest eigenvalue found (0: not checked) */
+  /* Snaps inside the solve that reached this state (instabilities crossed,
+     the network jumping to another minimum): the energy released (pJ: the
+     grips' work over the step less the change of stored energy, so 0 but
+     for round-off without a snap), and the nodes that moved more than
+     -snap_distance from where the solve started them, and the connected
+     clusters they form (each a snap; 0: none). */
+  PetscReal released_energy;
   PetscInt  newton_its, linear_its, factorizations;
   PetscInt  broken_links, broken_segments; /* so far, when breaking is on */
-  PetscInt  zero;                          /* keeps the struct free of padding */
+  PetscInt  snaps, moved_nodes;
+  PetscInt  zero; /* keeps the struct free of padding */
 } FNRampRow;
 
 /* What a run to failure reports (the peak and work over every row so far). */
@@ -34,7 +42,8 @@ typedef struct {
   /* equilibria accepted where Newton stalled within -ramp_stall_rtol, and the
      largest |g|/g0 among them */
   PetscInt  stalls_accepted;
-  PetscInt  zero; /* keeps the struct free of padding */
+  PetscInt  snaps; /* snaps over all rows, and the energy they released (pJ) */
+  PetscReal released_energy;
   PetscReal worst_stall;
   /* saddles left along their negative curvature, equilibria kept although
      their lowest curvature stayed negative, and the lowest curvature of all */

@@ -8,6 +8,20 @@
 
 typedef struct _p_FNTerm *FNTerm;
 
+/* Contacts a step would engage (FNTermOps.engaging): per contact its two
+   nodes, the unit vector n from the first to the second at x, the gap
+   a = r_engage - r(x) (< 0: apart at x) and the stiffness k just inside the
+   engagement distance; once engaged, the contact's model energy is
+   1/2 k (a - n.(s_q - s_p))^2 for a step s. */
+typedef struct {
+  PetscInt   n, capacity;
+  PetscInt  *node;   /* 2 per contact */
+  PetscReal *normal; /* 3 per contact */
+  PetscReal *gap, *stiffness;
+} FNEngagements;
+PetscErrorCode FNEngagementsAdd(FNEngagements *list, PetscInt p, PetscInt q, const PetscReal normal[3], PetscReal gap, PetscReal stiffness);
+PetscErrorCode FNEngagementsDestroy(FNEngagements *list);
+
 /* Where a term writes Hessian values: for element e and its node pair (a,b),
    base[(e*npe + a)*npe + b] is the index in values[] of the block's (0,0)
    entry, or -1 when either node is prescribed; a block's rows are stride[node a]
@@ -53,6 +67,10 @@ typedef struct {
      order of their node tuples. */
   PetscErrorCode (*get_state)(FNTerm term, PetscReal *state);
   PetscErrorCode (*set_state)(FNTerm term, const PetscReal *state);
+  /* Optional, for terms whose elements the quadratic model at x misses
+     until they engage (contacts out of range): those a move by step (3 per
+     node, all nodes) from x would engage, added to list. */
+  PetscErrorCode (*engaging)(FNTerm term, const PetscReal *x, const PetscReal *step, FNEngagements *list);
 } FNTermOps;
 
 /* What a term's energy belongs to: the fibrils (stretching, bending), the

@@ -11,7 +11,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#define CHECKPOINT_VERSION 2
+#define CHECKPOINT_VERSION 3
 
 typedef struct {
   char       dir[PETSC_MAX_PATH_LEN];
@@ -20,8 +20,10 @@ typedef struct {
   FNRampRow *rows;
   PetscReal *observe, *snapshot;
   PetscInt   n_observe, n_snapshot;
-  FNFracture fracture;  /* NULL when breaking is off */
-  PetscInt   n_written; /* breaks already in DIR/breaks.csv */
+  PetscBool  snapshot_snaps; /* a snapshot before and after each snap */
+  PetscReal *x_previous;     /* the previous row's positions (for those) */
+  FNFracture fracture;       /* NULL when breaking is off */
+  PetscInt   n_written;      /* breaks already in DIR/breaks.csv */
 
   FNNetwork   net;
   const char *net_out; /* -net_out FILE, or NULL: also a network file at each snapshot */
@@ -42,7 +44,7 @@ static PetscErrorCode WriteCurve(FILE *f, const void *ctx)
   PetscCall(FNTermNames(&n_names, &names));
   fprintf(f, "strain,stress");
   for (PetscInt i = 0; i < n_names; i++) fprintf(f, ",energy_%s", names[i]);
-  fprintf(f, ",energy_total,fibril_energy_fraction,newton_its,linear_its,factorizations,gradient_norm,relative_gradient,seconds%s,lowest_curvature\n", out->fracture ? ",broken_links,broken_segments" : "");
+  fprintf(f, ",energy_total,fibril_energy_fraction,newton_its,linear_its,factorizations,gradient_norm,relative_gradient,seconds%s,lowest_curvature,snaps,released_energy,moved_nodes\n", out->fracture ? ",broken_links,broken_segments" : "");
   for (PetscInt r = 0; r < out->n_rows; r++) {
     const FNRampRow *row = &out->rows[r];
     fprintf(f, "%.10g,%.10g", (double)row->strain, (double)row->stress);
@@ -53,7 +55,7 @@ static PetscErrorCode WriteCurve(FILE *f, const void *ctx)
     fprintf(f, ",%.10g,%.6g,%" PetscInt_FMT ",%" PetscInt_FMT ",%" PetscInt_FMT ",%.4g,%.4g,%.4g", (double)row->energy, (double)row->fibril_fraction, row->newton_its, row->linear_its, row->factorizations, (double)row->gradient_norm,
             (double)row->relative_gradient, (double)row->seconds);
     if (out->fracture) fprintf(f, ",%" PetscInt_FMT ",%" PetscInt_FMT, row->broken_links, row->broken_segments);
-    fprintf(f, ",%.6g\n", (double)row->lowest_curvature);
+    fprintf(f, ",%.6g,%" PetscInt_FMT ",%.6g,%" PetscInt_FMT "\n", (double)row->lowest_curvature, row->snaps, (double)row->released_energy, row->moved_nodes);
   }
   PetscFunctionReturn(0);
 }
@@ -121,6 +123,20 @@ static PetscErrorCode WriteSnapshotSeries(const RampOutput *out, PetscBool broke
   PetscFunctionReturn(0);
 }
 
+/* The network at x as stem.vtk (legacy VTK) and stem.vtp (VTK XML, for
+   the .pvd series). */
+static PetscErrorCode WriteSnapshot(const RampOutput *out, const PetscReal *x, const char stem[])
+{
+  char path[PETSC_MAX_PATH_LEN];
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscSNPrintf(path, sizeof(path), "%s.vtk", stem));
+  PetscCall(FNWriteVTK(out->energy, out->fracture, x, path));
+  PetscCall(PetscSNPrintf(path, sizeof(path), "%s.vtp", stem));
+  PetscCall(FNWriteVTK(out->energy, out->fracture, x, path));
+  PetscFunctionReturn(0);
+}
+
 static PetscErrorCode Monitor(FNRamp ramp, const FNRampRow *row, const PetscReal *x, void *ctx)
 {
   RampOutput *out = (RampOutput *)ctx;
@@ -143,11 +159,20 @@ static PetscErrorCode Monitor(FNRamp ramp, const FNRampRow *row, const PetscReal
     out->n_written = row->broken_links + row->broken_segments;
   }
   if (IsListed(row->strain, out->observe, out->n_observe)) PetscCall(FNObserve(out->energy, x, row->strain, out->dir));
+  if (out->snapshot_snaps) {
+    /* Before: the equilibrium the snapping solve started from (the
+       previous row); after: the one it reached. */
+    if (row->snaps && out->n_rows > 1) {
+      PetscCall(PetscSNPrintf(path, sizeof(path), "%s/snap_%04" PetscInt_FMT "_before", out->dir, out->n_rows - 1));
+      PetscCall(WriteSnapshot(out, out->x_previous, path));
+      PetscCall(PetscSNPrintf(path, sizeof(path), "%s/snap_%04" PetscInt_FMT "_after", out->dir, out->n_rows - 1));
+      PetscCall(WriteSnapshot(out, x, path));
+    }
+    PetscCall(PetscArraycpy(out->x_previous, x, 3 * out->net->n_nodes));
+  }
   if (IsListed(row->strain, out->snapshot, out->n_snapshot)) {
-    PetscCall(PetscSNPrintf(path, sizeof(path), "%s/snapshot_%.4f.vtk", out->dir, (double)row->strain));
-    PetscCall(FNWriteVTK(out->energy, out->fracture, x, path));
-    PetscCall(PetscSNPrintf(path, sizeof(path), "%s/snapshot_%.4f.vtp", out->dir, (double)row->strain));
-    PetscCall(FNWriteVTK(out->energy, out->fracture, x, path));
+    PetscCall(PetscSNPrintf(path, sizeof(path), "%s/snapshot_%.4f", out->dir, (double)row->strain));
+    PetscCall(WriteSnapshot(out, x, path));
     PetscCall(WriteSnapshotSeries(out, PETSC_FALSE, 0));
     if (out->net_out) {
       PetscCall(PetscSNPrintf(path, sizeof(path), "%s/snapshot_%.4f.net", out->dir, (double)row->strain));
@@ -159,14 +184,15 @@ static PetscErrorCode Monitor(FNRamp ramp, const FNRampRow *row, const PetscReal
        breaking that is a bound (the sample usually fails first), and the
        re-solves of an avalanche (progress 0) have none. */
     const PetscReal remaining  = row->progress > 0 ? row->seconds * (1 - row->progress) / row->progress : 0;
-    char            broken[64] = "", left[48] = "";
+    char            broken[64] = "", left[48] = "", snapped[64] = "";
     if (out->fracture) PetscCall(PetscSNPrintf(broken, sizeof(broken), "  broken %" PetscInt_FMT " links %" PetscInt_FMT " segments", row->broken_links, row->broken_segments));
+    if (row->snaps) PetscCall(PetscSNPrintf(snapped, sizeof(snapped), "  snaps %" PetscInt_FMT " (%" PetscInt_FMT " nodes, %.3g pJ)", row->snaps, row->moved_nodes, (double)row->released_energy));
     if (row->progress > 0)
       PetscCall(PetscSNPrintf(left, sizeof(left), out->fracture ? "  at most ~%.0f s more" : "  remaining ~%.0f s", (double)remaining));
     else if (row->strain != 0)
       PetscCall(PetscStrncpy(left, "  (re-solve after breaking)", sizeof(left)));
-    PetscCall(PetscPrintf(PETSC_COMM_WORLD, "strain %.5f  stress %10.5g MPa  newton %2" PetscInt_FMT "  cg %4" PetscInt_FMT "  factorizations %3" PetscInt_FMT "  |g|/g0 %8.2e  elapsed %7.1f s%s%s\n", (double)row->strain, (double)row->stress,
-                          row->newton_its, row->linear_its, row->factorizations, (double)row->relative_gradient, (double)row->seconds, left, broken));
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD, "strain %.5f  stress %10.5g MPa  newton %2" PetscInt_FMT "  cg %4" PetscInt_FMT "  factorizations %3" PetscInt_FMT "  |g|/g0 %8.2e  elapsed %7.1f s%s%s%s\n", (double)row->strain, (double)row->stress,
+                          row->newton_its, row->linear_its, row->factorizations, (double)row->relative_gradient, (double)row->seconds, left, broken, snapped));
   }
   PetscFunctionReturn(0);
 }
@@ -413,10 +439,8 @@ static PetscErrorCode ReportFracture(FNRamp ramp, RampOutput *out)
   PetscCall(FNFractureWrite(out->fracture, out->dir));
   PetscCall(PetscSNPrintf(path, sizeof(path), "%s/fracture.csv", out->dir));
   PetscCall(FNFileWrite(path, WriteSummary, &s));
-  PetscCall(PetscSNPrintf(path, sizeof(path), "%s/broken.vtk", out->dir));
-  PetscCall(FNWriteVTK(out->energy, out->fracture, x, path));
-  PetscCall(PetscSNPrintf(path, sizeof(path), "%s/broken.vtp", out->dir));
-  PetscCall(FNWriteVTK(out->energy, out->fracture, x, path));
+  PetscCall(PetscSNPrintf(path, sizeof(path), "%s/broken", out->dir));
+  PetscCall(WriteSnapshot(out, x, path));
   PetscCall(WriteSnapshotSeries(out, PETSC_TRUE, out->n_rows ? out->rows[out->n_rows - 1].strain : 0));
   PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%s: strength sigma_c %.6g MPa at strain %.6g; work %.6g MJ/m^3; broken: %" PetscInt_FMT " links, %" PetscInt_FMT " segments in %" PetscInt_FMT " avalanches (%s/breaks.csv, %s/broken.vtk)\n",
                         s.failed ? "failed" : "not failed", (double)s.peak_stress, (double)s.peak_strain, (double)s.work, s.broken_links, s.broken_segments, s.avalanches, out->dir, out->dir));
@@ -457,6 +481,7 @@ PetscErrorCode FNCommandRamp(void)
   PetscCall(PetscOptionsString("-out", "Directory for curve.csv, observables and snapshots", NULL, out.dir, out.dir, sizeof(out.dir), NULL));
   PetscCall(PetscOptionsRealArray("-observe_strains", "Strains at which to write the paper's observables (angles, energy per fibril and link)", NULL, out.observe, &out.n_observe, NULL));
   PetscCall(PetscOptionsRealArray("-snapshot_strains", "Strains at which to write VTK snapshots", NULL, out.snapshot, &out.n_snapshot, NULL));
+  PetscCall(PetscOptionsBool("-snapshot_snaps", "A VTK snapshot before and after each snap (DIR/snap_<row>_before.vtk, _after.vtk)", NULL, out.snapshot_snaps, &out.snapshot_snaps, NULL));
   net_out[0] = 0;
   PetscCall(PetscOptionsString("-net_out", "At the end, write the deformed (and broken) network as a network file, to start another ramp from (and DIR/snapshot_<strain>.net at each -snapshot_strains)", NULL, net_out, net_out, sizeof(net_out), NULL));
   out.checkpoint_interval = 300;
@@ -469,6 +494,7 @@ PetscErrorCode FNCommandRamp(void)
   PetscCall(FNNetworkFromOptions(PETSC_COMM_WORLD, &net));
   out.net     = net;
   out.net_out = net_out[0] ? net_out : NULL;
+  if (out.snapshot_snaps) PetscCall(PetscMalloc1(3 * net->n_nodes, &out.x_previous));
   PetscCall(FNEnergyCreate(net, &out.energy));
   PetscCall(FNRampCreate(out.energy, &ramp));
   PetscCall(PetscMalloc1(out.n_observe + out.n_snapshot + 1, &stops));
@@ -520,10 +546,15 @@ PetscErrorCode FNCommandRamp(void)
     PetscCall(FNRampGetPositions(ramp, &x));
     PetscCall(WriteDeformedNetwork(net, x, net_out));
   }
-  if (completed) PetscCall(PetscPrintf(PETSC_COMM_WORLD, "ramp completed: %s; %" PetscInt_FMT " equilibria in %s/curve.csv\n", message, out.n_rows, out.dir));
+  if (completed) {
+    FNRampSummary s;
+    PetscCall(FNRampGetSummary(ramp, &s));
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD, "ramp completed: %s; %" PetscInt_FMT " equilibria in %s/curve.csv; %" PetscInt_FMT " snaps released %.6g pJ\n", message, out.n_rows, out.dir, s.snaps, (double)s.released_energy));
+  }
   /* The message is the ramp's own (freed with it), the error comes after. */
   PetscCall(PetscStrncpy(why, message, sizeof(why)));
   PetscCall(PetscFree(out.rows));
+  PetscCall(PetscFree(out.x_previous));
   PetscCall(PetscFree2(out.observe, out.snapshot));
   PetscCall(FNRampDestroy(&ramp));
   PetscCall(FNEnergyDestroy(&out.energy));

@@ -146,6 +146,27 @@ static void Join(PetscInt *parent, PetscInt a, PetscInt b)
   if (a != b) parent[PetscMax(a, b)] = PetscMin(a, b);
 }
 
+PetscErrorCode FNNetworkCountClusters(FNNetwork net, const PetscBool member[], PetscInt *clusters)
+{
+  PetscInt *parent;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMalloc1(PetscMax(net->n_nodes, 1), &parent));
+  for (PetscInt n = 0; n < net->n_nodes; n++) parent[n] = n;
+  for (PetscInt s = 0; s < net->n_segments; s++) {
+    const PetscInt a = net->segment[2 * s], b = net->segment[2 * s + 1];
+    if (!net->segment_broken[s] && member[a] && member[b]) Join(parent, a, b);
+  }
+  for (PetscInt l = 0; l < FN_LINK_SPRINGS * net->n_links; l++) {
+    const PetscInt a = net->link_spring[2 * l], b = net->link_spring[2 * l + 1];
+    if (!net->link_broken[l / FN_LINK_SPRINGS] && member[a] && member[b]) Join(parent, a, b);
+  }
+  *clusters = 0;
+  for (PetscInt n = 0; n < net->n_nodes; n++) *clusters += member[n] && Root(parent, n) == n;
+  PetscCall(PetscFree(parent));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode FNNetworkSpanningFraction(FNNetwork net, PetscReal *fraction)
 {
   PetscInt *parent, first_grip[3] = {-1, -1, -1}, in_cluster = 0;

@@ -6,6 +6,7 @@
 #include "fibrilnet.h"
 #include "fibrilnet/solver.h"
 #include <cholmod.h>
+#include <unistd.h>
 
 /* CHOLMOD is called with int indices on PetscInt arrays, real scalars. */
 _Static_assert(sizeof(PetscInt) == sizeof(int), "fibrilnet's CHOLMOD calls need 32-bit PetscInt");
@@ -39,6 +40,7 @@ struct _p_FNCholmod {
   PetscInt  solves_since, its_since;
   PetscInt  refactor_its;   /* > 0: refactor past this many iterations instead */
   PetscReal shift_min;      /* smallest shift, relative to the mean diagonal */
+  PetscReal max_memory;     /* GB the factor may take (-cholmod_max_memory) */
   PetscInt  factor_threads; /* BLAS threads during a factorisation */
 };
 
@@ -151,7 +153,8 @@ static void SolveSingle(FNCholmod chol, const PetscScalar *b, PetscScalar *out)
    costs in CG iterations (for the lagging rule). */
 static PetscErrorCode Analyse(FNCholmod chol, Mat A)
 {
-  Wrapped csc;
+  Wrapped  csc;
+  PetscInt unknowns;
 
   PetscFunctionBeginUser;
   if (chol->factor) cholmod_free_factor(&chol->factor, &chol->common);
@@ -161,7 +164,22 @@ static PetscErrorCode Analyse(FNCholmod chol, Mat A)
   chol->factor = cholmod_analyze(&csc.S, &chol->common);
   PetscCall(PetscLogEventEnd(event_analyse, 0, 0, 0, 0));
   PetscCall(Unwrap(&csc));
+  /* A factor too large for 32-bit indices, or for this machine, is said
+     before any numeric work, with the way out. */
+  PetscCall(MatGetSize(A, &unknowns, NULL));
+  PetscCheck(chol->factor || chol->common.status != CHOLMOD_TOO_LARGE, PETSC_COMM_SELF, PETSC_ERR_MEM,
+             "the Cholesky factor of this network's Hessian (%" PetscInt_FMT
+             " unknowns) has more than 2^31 entries (more than 17 GB), beyond CHOLMOD's 32-bit indices: too large for the direct preconditioner; use the iterative one, -options_file petsc-options/solver-iterative.opts (CG with GAMG)",
+             unknowns);
   PetscCheck(chol->factor, PETSC_COMM_SELF, PETSC_ERR_LIB, "CHOLMOD analysis failed (status %d)", chol->common.status);
+  {
+    /* The factor in double precision, and its single-precision copy. */
+    const double need = chol->common.lnz * (8.0 + (chol->single_solve ? 4.0 : 0.0));
+    PetscCheck(
+        need <= chol->max_memory * 1e9, PETSC_COMM_SELF, PETSC_ERR_MEM,
+        "the Cholesky factor of this network's Hessian would need %.3g GB, more than -cholmod_max_memory %.3g GB: too large for the direct preconditioner; use the iterative one, -options_file petsc-options/solver-iterative.opts (CG with GAMG)",
+        need / 1e9, (double)chol->max_memory);
+  }
   /* A factorisation runs BLAS-3 kernels; a CG iteration (two triangular
      solves, 4 flops per factor entry, plus a product with A) is
      memory-bound. On this machine at 1500 fibrils one single-threaded
@@ -364,6 +382,11 @@ PetscErrorCode FNCholmodCreate(PC pc, FNCholmod *chol_out)
   PetscCall(PetscOptionsGetReal(NULL, NULL, "-cholmod_shift_min", &chol->shift_min, NULL));
   chol->single_solve = PETSC_TRUE;
   PetscCall(PetscOptionsGetBool(NULL, NULL, "-cholmod_single_solve", &chol->single_solve, NULL));
+  /* Four fifths of the memory: the rest of the run needs some. Only a
+     check, so the machine decides nothing in the numerical path. */
+  chol->max_memory = 0.8e-9 * (double)sysconf(_SC_PHYS_PAGES) * (double)sysconf(_SC_PAGESIZE);
+  PetscCall(PetscOptionsGetReal(NULL, NULL, "-cholmod_max_memory", &chol->max_memory, NULL));
+  PetscCheck(chol->max_memory > 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-cholmod_max_memory %g: expected a positive size (GB)", (double)chol->max_memory);
   PetscCheck(chol->shift_min >= 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-cholmod_shift_min %g: expected a shift >= 0", (double)chol->shift_min);
   /* The thread count changes the factor's rounding (OpenBLAS splits its
      dpotrf differently), so it is a setting of the run, the same on any

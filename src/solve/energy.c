@@ -482,6 +482,25 @@ PetscErrorCode FNEnergyLimitStep(FNEnergy e, const PetscReal *x, PetscReal sign,
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode FNEnergyEngaging(FNEnergy e, const PetscReal *x, PetscReal sign, const PetscScalar *step, FNEngagements *list)
+{
+  const PetscInt n = e->net->n_nodes;
+  PetscReal     *full;
+
+  PetscFunctionBeginUser;
+  list->n = 0;
+  PetscCall(UpdateTerms(e, x));
+  PetscCall(PetscMalloc1(3 * n, &full));
+  for (PetscInt node = 0; node < n; node++) {
+    const PetscInt d = e->dof[node];
+    for (PetscInt k = 0; k < 3; k++) full[3 * node + k] = d >= 0 ? sign * step[3 * d + k] : 0;
+  }
+  for (PetscInt t = 0; t < e->n_terms; t++)
+    if (e->term[t]->ops.engaging) PetscCall(e->term[t]->ops.engaging(e->term[t], x, full, list));
+  PetscCall(PetscFree(full));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode FNEnergyHessianPattern(FNEnergy e, const PetscReal *x, PetscInt *n_values)
 {
   PetscFunctionBeginUser;

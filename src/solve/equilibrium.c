@@ -20,8 +20,11 @@ struct _p_FNEquilibrium {
   FNStability stability; /* NULL: -ramp_stability false */
   Vec         u, v, u_try;
   PetscReal   g0, rtol, atol, stall_rtol;
-  PetscReal   solve_rtol;       /* this solve's: -ramp_rtol or looser */
-  PetscReal   checkpoint_gnorm; /* |g| at the last tenth Newton iteration, for the creep test */
+  PetscReal   solve_rtol;        /* this solve's: -ramp_rtol or looser */
+  PetscReal   checkpoint_gnorm;  /* |g| at the last tenth Newton iteration, for the creep test */
+  PetscReal   checkpoint_energy; /* the energy then, and at the solve's start */
+  PetscReal   start_energy;
+  PetscInt    budget, budgets; /* iterations a solve is given, and how many times that while it progresses */
   PetscInt    refactor_its, max_escapes;
   /* The full positions the CHOLMOD factor in use was computed at (the
      energy keeps the elements it was computed from): a checkpoint holds
@@ -121,14 +124,20 @@ static PetscErrorCode PostSolve(KSP ksp, Vec b, Vec x, void *ctx)
 }
 
 /* Converged when |g| <= rtol g0 or |g| <= atol; the energy and the step
-   size are not criteria. Newton that creeps (|g| not halved in ten
-   iterations) once |g| is within -ramp_stall_rtol of g0 is stopped there as
-   a stall, which FNEquilibriumSolve() accepts, rather than left to creep for
-   hundreds of iterations. */
+   size are not criteria. Every ten iterations, Newton is progressing when
+   |g| halved over them or the energy fell by more than a thousandth of its
+   fall since the solve began (a snap on its way to the next minimum may
+   travel far with |g| high). A solve that is not progressing ends at its
+   budget of iterations (-snes_max_it, times the caller's scale), or, once
+   |g| is within -ramp_stall_rtol of g0, at once as a stall, which
+   FNEquilibriumSolve() accepts; one that progresses goes on, up to
+   -ramp_budgets budgets. */
 static PetscErrorCode Converged(SNES snes, PetscInt it, PetscReal xnorm, PetscReal snorm, PetscReal fnorm, SNESConvergedReason *reason, void *ctx)
 {
   FNEquilibrium eq = (FNEquilibrium)ctx;
   PetscInt      max_it;
+  PetscReal     E;
+  Vec           X;
 
   PetscFunctionBeginUser;
   PetscCall(SNESGetTolerances(snes, NULL, NULL, NULL, &max_it, NULL));
@@ -139,14 +148,24 @@ static PetscErrorCode Converged(SNES snes, PetscInt it, PetscReal xnorm, PetscRe
     *reason = SNES_CONVERGED_FNORM_ABS;
   else if (it >= max_it)
     *reason = SNES_DIVERGED_MAX_IT;
-  else if (it > 0 && it % 10 == 0) {
-    if (fnorm > 0.5 * eq->checkpoint_gnorm && fnorm <= eq->stall_rtol * eq->g0) {
-      PetscCall(PetscInfo(snes, "Newton creeps (|g| %g, %g ten iterations ago): stopped as a stall\n", (double)fnorm, (double)eq->checkpoint_gnorm));
-      *reason = SNES_DIVERGED_MAX_IT;
+  else if (it == 0 || it % 10 == 0) {
+    PetscCall(SNESGetSolution(snes, &X));
+    PetscCall(SNESComputeObjective(snes, X, &E));
+    if (it == 0)
+      eq->start_energy = E;
+    else {
+      const PetscBool progressing = (PetscBool)(fnorm < 0.5 * eq->checkpoint_gnorm || eq->checkpoint_energy - E > 1e-3 * (eq->start_energy - E));
+      if (!progressing && fnorm <= eq->stall_rtol * eq->g0) {
+        PetscCall(PetscInfo(snes, "Newton creeps (|g| %g, %g ten iterations ago; energy %g lower): stopped as a stall\n", (double)fnorm, (double)eq->checkpoint_gnorm, (double)(eq->checkpoint_energy - E)));
+        *reason = SNES_DIVERGED_MAX_IT;
+      } else if (!progressing && it >= eq->budget) {
+        *reason = SNES_DIVERGED_MAX_IT;
+      } else if (progressing && it >= eq->budget && it % eq->budget == 0)
+        PetscCall(PetscInfo(snes, "Newton still progressing after %" PetscInt_FMT " iterations (|g| %g, %g ten iterations ago; energy %g lower): going on\n", it, (double)fnorm, (double)eq->checkpoint_gnorm, (double)(eq->checkpoint_energy - E)));
     }
-    eq->checkpoint_gnorm = fnorm;
-  } else if (it == 0)
-    eq->checkpoint_gnorm = fnorm;
+    eq->checkpoint_gnorm  = fnorm;
+    eq->checkpoint_energy = E;
+  }
   PetscFunctionReturn(0);
 }
 
@@ -167,12 +186,15 @@ static PetscErrorCode ReadOptions(FNEquilibrium eq, PetscReal default_rtol)
   PetscCall(PetscOptionsInt("-ramp_refactor_its", "Refactor the CHOLMOD preconditioner when CG needed more iterations than this (0: when a solve costs more than the average solve since the last factorisation, the factorisation included)", NULL,
                             eq->refactor_its, &eq->refactor_its, NULL));
   PetscCall(PetscOptionsBool("-ramp_stability", "Check that every equilibrium is a minimum (lowest curvature of the Hessian, LOBPCG) and leave saddles along their negative curvature", NULL, stability, &stability, NULL));
+  eq->budgets = 20;
+  PetscCall(PetscOptionsInt("-ramp_budgets", "A solve still progressing (|g| halved or the energy materially lower over ten iterations) at -snes_max_it iterations goes on, up to this many times -snes_max_it", NULL, eq->budgets, &eq->budgets, NULL));
   eq->max_escapes = 5;
   PetscCall(PetscOptionsInt("-ramp_stability_escapes", "Saddles left per solve before the state is kept as it is (flagged)", NULL, eq->max_escapes, &eq->max_escapes, NULL));
   PetscOptionsEnd();
   PetscCheck(eq->rtol > 0 && eq->rtol < 1, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-ramp_rtol %g: expected a number in (0, 1)", (double)eq->rtol);
   PetscCheck(eq->stall_rtol >= 0 && eq->stall_rtol < 1, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-ramp_stall_rtol %g: expected a number in [0, 1)", (double)eq->stall_rtol);
   PetscCheck(eq->atol >= 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-ramp_atol %g: expected a number >= 0", (double)eq->atol);
+  PetscCheck(eq->budgets >= 1, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-ramp_budgets %" PetscInt_FMT ": expected at least 1", eq->budgets);
   PetscCheck(eq->max_escapes >= 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-ramp_stability_escapes %" PetscInt_FMT ": expected a number >= 0", eq->max_escapes);
   if (!stability) eq->max_escapes = -1; /* no check */
   PetscFunctionReturn(0);
@@ -432,7 +454,9 @@ PetscErrorCode FNEquilibriumSolve(FNEquilibrium eq, PetscReal g0, PetscReal rtol
   eq->solve_rtol = PetscMax(rtol, eq->rtol);
   PetscCall(SNESGetLineSearch(eq->snes, &ls));
   PetscCall(SNESGetTolerances(eq->snes, NULL, NULL, NULL, &max_it, NULL));
-  if (scale > 1) PetscCall(SNESSetTolerances(eq->snes, PETSC_DEFAULT, PETSC_DEFAULT, PETSC_DEFAULT, scale * max_it, PETSC_DEFAULT));
+  /* The budget in tens (the progress test's period); the hard limit. */
+  eq->budget = PetscMax(10 * ((scale * max_it + 9) / 10), 10);
+  PetscCall(SNESSetTolerances(eq->snes, PETSC_DEFAULT, PETSC_DEFAULT, PETSC_DEFAULT, eq->budgets * eq->budget, PETSC_DEFAULT));
   for (;;) {
     PetscInt  its, linear_its;
     PetscReal lambda;
@@ -475,7 +499,7 @@ PetscErrorCode FNEquilibriumSolve(FNEquilibrium eq, PetscReal g0, PetscReal rtol
     if (!moved) break;
     out->escapes++;
   }
-  if (scale > 1) PetscCall(SNESSetTolerances(eq->snes, PETSC_DEFAULT, PETSC_DEFAULT, PETSC_DEFAULT, max_it, PETSC_DEFAULT));
+  PetscCall(SNESSetTolerances(eq->snes, PETSC_DEFAULT, PETSC_DEFAULT, PETSC_DEFAULT, max_it, PETSC_DEFAULT));
   PetscCall(FNEquilibriumScatter(eq, eq->u));
   PetscFunctionReturn(0);
 }

@@ -31,6 +31,13 @@ typedef struct {
   PetscInt  *region;
   Vec        u_trial, g_trial;
   PetscInt   tried, accepted, iterations;
+  /* Contacts a step would engage, resolved in its direction (Engage). */
+  PetscBool     engage;
+  FNEngagements engagements;
+  KSP           engage_ksp;
+  Mat           engage_op;
+  Mat           H; /* the Hessian the engaged contacts are added to */
+  Vec           engage_rhs, engage_y;
 } LineSearch_FN;
 
 /* No node moves more than ls->cap: the nodes over it are scaled back, or,
@@ -68,6 +75,166 @@ static PetscErrorCode CapStep(LineSearch_FN *fn, Vec F, Vec Y, Vec W, PetscReal 
     *slope = clipped_slope;
   } else
     *lambda = fn->cap / largest;
+  PetscFunctionReturn(0);
+}
+
+/* y = (H + sum_i k_i c_i c_i^T) v: the Hessian with the engaged contacts'
+   springs, c_i the change of contact i's distance per unit step (n at its
+   second node, -n at its first, free nodes only). */
+static PetscErrorCode EngagedMult(Mat A, Vec v, Vec y)
+{
+  LineSearch_FN     *fn;
+  const PetscScalar *a;
+  PetscScalar       *b;
+
+  PetscFunctionBeginUser;
+  PetscCall(MatShellGetContext(A, &fn));
+  PetscCall(MatMult(fn->H, v, y));
+  PetscCall(VecGetArrayRead(v, &a));
+  PetscCall(VecGetArray(y, &b));
+  for (PetscInt i = 0; i < fn->engagements.n; i++) {
+    const PetscInt   p = fn->energy->dof[fn->engagements.node[2 * i]], q = fn->energy->dof[fn->engagements.node[2 * i + 1]];
+    const PetscReal *n = &fn->engagements.normal[3 * i];
+    PetscReal        s = 0;
+    for (PetscInt k = 0; k < 3; k++) s += n[k] * ((q >= 0 ? a[3 * q + k] : 0) - (p >= 0 ? a[3 * p + k] : 0));
+    s *= fn->engagements.stiffness[i];
+    for (PetscInt k = 0; k < 3; k++) {
+      if (q >= 0) b[3 * q + k] += s * n[k];
+      if (p >= 0) b[3 * p + k] -= s * n[k];
+    }
+  }
+  PetscCall(VecRestoreArray(y, &b));
+  PetscCall(VecRestoreArrayRead(v, &a));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode EngagedPC(PC pc, Vec b, Vec x)
+{
+  LineSearch_FN *fn;
+
+  PetscFunctionBeginUser;
+  PetscCall(PCShellGetContext(pc, &fn));
+  PetscCall(FNCholmodApply(fn->chol, b, x));
+  PetscFunctionReturn(0);
+}
+
+/* The contacts the move -y from X engages (out of range at X), into list. */
+static PetscErrorCode Engaged(LineSearch_FN *fn, Vec X, Vec y, FNEngagements *list)
+{
+  const PetscScalar *x, *a;
+
+  PetscFunctionBeginUser;
+  PetscCall(VecGetArrayRead(X, &x));
+  FNEnergyScatterFree(fn->energy, x, fn->x);
+  PetscCall(VecRestoreArrayRead(X, &x));
+  PetscCall(VecGetArrayRead(y, &a));
+  PetscCall(FNEnergyEngaging(fn->energy, fn->x, -1, a, list));
+  PetscCall(VecRestoreArrayRead(y, &a));
+  PetscFunctionReturn(0);
+}
+
+/* Contacts the step would engage: out of the repulsion's range at X, the
+   Newton model has no curvature for them, so its step can drive two nodes
+   deep into each other, and stopping them there costs a contact's energy
+   (about eps at sigma) that no step's decrease pays for: the step is cut
+   to nothing and Newton creeps. Their springs (the potential's curvature
+   just inside the range, from where they would engage) are added to the
+   model and the direction solved again, so the step stops them where the
+   model balances them, its neighbours following; a contact the new
+   direction would leave apart is pulled to touching instead (the spring
+   is a quadratic), which the next iteration's exact model sorts out. With
+   the contacts the new direction engages besides, up to three times; the
+   new direction is kept when it descends. */
+static PetscErrorCode Engage(SNES snes, LineSearch_FN *fn, Vec X, Vec F, Vec Y, PetscReal *slope)
+{
+  KSP                ksp;
+  KSPConvergedReason reason = KSP_CONVERGED_ITERATING;
+  PetscReal          rtol, fnorm, new_slope = 0;
+  PetscInt           its = 0, rounds = 0;
+  PetscBool          has, kept, settled = PETSC_FALSE;
+
+  PetscFunctionBeginUser;
+  if (!fn->chol) PetscFunctionReturn(0);
+  PetscCall(FNCholmodHasFactor(fn->chol, &has));
+  if (!has) PetscFunctionReturn(0);
+  /* Where the Hessian is indefinite the model has no minimum to balance the
+     contacts in (CG would run to its limit): the step stands as it is. */
+  PetscCall(SNESGetKSP(snes, &ksp));
+  PetscCall(KSPGetConvergedReason(ksp, &reason));
+  if (reason == KSP_DIVERGED_INDEFINITE_MAT) PetscFunctionReturn(0);
+  reason = KSP_CONVERGED_ITERATING;
+  PetscCall(Engaged(fn, X, Y, &fn->engagements));
+  if (!fn->engagements.n) PetscFunctionReturn(0);
+  if (!fn->engage_ksp) {
+    PC       pc;
+    PetscInt size;
+    PetscCall(VecGetLocalSize(X, &size));
+    PetscCall(MatCreateShell(PETSC_COMM_SELF, size, size, size, size, fn, &fn->engage_op));
+    PetscCall(MatShellSetOperation(fn->engage_op, MATOP_MULT, (void (*)(void))EngagedMult));
+    PetscCall(KSPCreate(PETSC_COMM_SELF, &fn->engage_ksp));
+    PetscCall(KSPSetType(fn->engage_ksp, KSPCG));
+    PetscCall(KSPSetOperators(fn->engage_ksp, fn->engage_op, fn->engage_op));
+    PetscCall(KSPGetPC(fn->engage_ksp, &pc));
+    PetscCall(PCSetType(pc, PCSHELL));
+    PetscCall(PCShellSetContext(pc, fn));
+    PetscCall(PCShellSetApply(pc, EngagedPC));
+    PetscCall(KSPSetInitialGuessNonzero(fn->engage_ksp, PETSC_TRUE));
+    PetscCall(VecDuplicate(X, &fn->engage_rhs));
+    PetscCall(VecDuplicate(X, &fn->engage_y));
+  }
+  PetscCall(SNESGetJacobian(snes, &fn->H, NULL, NULL, NULL));
+  PetscCall(KSPGetTolerances(ksp, &rtol, NULL, NULL, NULL));
+  /* To the Newton step's tolerance on the gradient: the contacts' terms
+     make the right-hand side far larger than |g|, and a tolerance relative
+     to it leaves the direction wrong by more than |g|. */
+  PetscCall(VecNorm(F, NORM_2, &fnorm));
+  PetscCall(KSPSetTolerances(fn->engage_ksp, PETSC_SMALL, rtol * fnorm, PETSC_MAX_REAL, 500));
+  PetscCall(VecCopy(Y, fn->engage_y));
+  for (rounds = 1; rounds <= 3 && !settled; rounds++) {
+    PetscScalar *b;
+    PetscInt     round_its;
+    /* (H + K) y = F - sum_i k_i a_i c_i: the move -y minimises the model
+       with the engaged contacts' energies 1/2 k (a - c.s)^2. */
+    PetscCall(VecCopy(F, fn->engage_rhs));
+    PetscCall(VecGetArray(fn->engage_rhs, &b));
+    for (PetscInt i = 0; i < fn->engagements.n; i++) {
+      const PetscInt   p = fn->energy->dof[fn->engagements.node[2 * i]], q = fn->energy->dof[fn->engagements.node[2 * i + 1]];
+      const PetscReal *nrm = &fn->engagements.normal[3 * i], ka = fn->engagements.stiffness[i] * fn->engagements.gap[i];
+      for (PetscInt k = 0; k < 3; k++) {
+        if (q >= 0) b[3 * q + k] -= ka * nrm[k];
+        if (p >= 0) b[3 * p + k] += ka * nrm[k];
+      }
+    }
+    PetscCall(VecRestoreArray(fn->engage_rhs, &b));
+    PetscCall(KSPSolve(fn->engage_ksp, fn->engage_rhs, fn->engage_y));
+    PetscCall(KSPGetConvergedReason(fn->engage_ksp, &reason));
+    PetscCall(KSPGetIterationNumber(fn->engage_ksp, &round_its));
+    its += round_its;
+    if (reason < 0 && reason != KSP_DIVERGED_INDEFINITE_MAT && reason != KSP_DIVERGED_ITS) break;
+    /* The contacts this direction engages besides: once more with them. */
+    {
+      FNEngagements now = {0};
+      PetscCall(Engaged(fn, X, fn->engage_y, &now));
+      settled = PETSC_TRUE;
+      for (PetscInt j = 0; j < now.n; j++) {
+        PetscBool known = PETSC_FALSE;
+        for (PetscInt i = 0; i < fn->engagements.n && !known; i++) known = (PetscBool)(fn->engagements.node[2 * i] == now.node[2 * j] && fn->engagements.node[2 * i + 1] == now.node[2 * j + 1]);
+        if (known) continue;
+        PetscCall(FNEngagementsAdd(&fn->engagements, now.node[2 * j], now.node[2 * j + 1], &now.normal[3 * j], now.gap[j], now.stiffness[j]));
+        settled = PETSC_FALSE;
+      }
+      PetscCall(FNEngagementsDestroy(&now));
+    }
+  }
+  PetscCall(VecDot(F, fn->engage_y, &new_slope));
+  /* CG stopped by its limit or by negative curvature still gives a direction. */
+  kept = (PetscBool)((reason > 0 || reason == KSP_DIVERGED_INDEFINITE_MAT || reason == KSP_DIVERGED_ITS) && -new_slope < 0);
+  if (kept) {
+    PetscCall(VecCopy(fn->engage_y, Y));
+    *slope = -new_slope;
+  }
+  PetscCall(PetscInfo(snes, "contacts: %" PetscInt_FMT " engaged by the step, its direction solved again with their springs (%" PetscInt_FMT " rounds, %" PetscInt_FMT " CG iterations, %s)%s\n", fn->engagements.n, rounds - 1, its,
+                      KSPConvergedReasons[reason], kept ? "" : ": not a descent direction, kept the first"));
   PetscFunctionReturn(0);
 }
 
@@ -228,6 +395,7 @@ static PetscErrorCode Apply(SNESLineSearch ls)
   slope = -slope; /* dE/dλ along X − λY */
   /* Not a descent direction (CG stopped early): the preconditioned gradient instead. */
   if (!(slope < 0)) PetscCall(GradientDirection(fn, snes, F, fnorm, Y, &slope));
+  if (fn->energy && fn->engage) PetscCall(Engage(snes, fn, X, F, Y, &slope));
   PetscCall(CapStep(fn, F, Y, W, &slope, &lambda, &capped));
   if (fn->energy && fn->limit_contacts) PetscCall(LimitContacts(snes, fn, X, F, Y, W, lambda, &slope));
   lambda_capped = lambda;
@@ -295,6 +463,7 @@ static PetscErrorCode SetFromOptions(SNESLineSearch ls, PetscOptionItems *PetscO
   PetscOptionsHeadBegin(PetscOptionsObject, "SNES line search fibrilnet (energy minimisation with local relaxation)");
   PetscCall(PetscOptionsReal("-snes_linesearch_max_displacement", "Cap on a node's move in one Newton step (um), at the start of each solve; doubled while capped steps are taken whole", NULL, fn->max_displacement, &fn->max_displacement, NULL));
   PetscCall(PetscOptionsBool("-snes_linesearch_limit_contacts", "Stop the nodes of a pair the step would bring within the repulsion's floor there (the model does not see contacts out of range)", NULL, fn->limit_contacts, &fn->limit_contacts, NULL));
+  PetscCall(PetscOptionsBool("-snes_linesearch_engage", "Add the springs of the contacts a step would engage (out of range, so not in the Newton model) to the model, and solve for the direction again", NULL, fn->engage, &fn->engage, NULL));
   PetscCall(PetscOptionsBool("-snes_linesearch_relax", "Where the whole step fails, relax the few nodes where the residual sits before cutting it (nonlinear elimination)", NULL, fn->eliminate, &fn->eliminate, NULL));
   PetscCall(PetscOptionsReal("-snes_linesearch_relax_fraction", "The region's core: the fewest nodes holding this fraction of |g|^2 after the step", NULL, fn->relax_fraction, &fn->relax_fraction, NULL));
   PetscCall(PetscOptionsInt("-snes_linesearch_relax_layers", "Layers of neighbours added to the region's core", NULL, fn->relax_layers, &fn->relax_layers, NULL));
@@ -329,6 +498,11 @@ static PetscErrorCode Destroy(SNESLineSearch ls)
   PetscCall(PetscFree(fn->region));
   PetscCall(VecDestroy(&fn->u_trial));
   PetscCall(VecDestroy(&fn->g_trial));
+  PetscCall(FNEngagementsDestroy(&fn->engagements));
+  PetscCall(KSPDestroy(&fn->engage_ksp));
+  PetscCall(MatDestroy(&fn->engage_op));
+  PetscCall(VecDestroy(&fn->engage_rhs));
+  PetscCall(VecDestroy(&fn->engage_y));
   PetscCall(PetscFree(ls->data));
   PetscFunctionReturn(0);
 }
@@ -344,6 +518,7 @@ static PetscErrorCode Create(SNESLineSearch ls)
   fn->largest_cap         = PETSC_MAX_REAL;
   fn->eliminate           = PETSC_TRUE;
   fn->limit_contacts      = PETSC_TRUE;
+  fn->engage              = PETSC_TRUE;
   fn->relax_fraction      = 0.9;
   fn->relax_layers        = 2;
   fn->relax_rtol          = 1e-3;

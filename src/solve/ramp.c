@@ -37,11 +37,15 @@ struct _p_FNRamp {
   PetscInt        n_path;
   PetscInt        easy_its;
   FNRampPredictor predictor;
-  PetscReal       resolve_rtol; /* re-solves inside an avalanche (0: -ramp_rtol) */
+  PetscReal       resolve_rtol;  /* re-solves inside an avalanche (0: -ramp_rtol) */
+  PetscReal       snap_distance; /* a node that moves farther than this from where a solve started it snapped (µm) */
 
   FNEquilibrium eq;
   Vec           u; /* the equilibrium solve's unknowns (eq's) */
   Vec           u_saved, u_previous, u_trial;
+  Vec           u_start;         /* where the last solve started (the prediction, or a re-solve's start) */
+  PetscBool     continuing;      /* u_start continues the path (not the first increment's affine guess) */
+  PetscBool    *moved;           /* per node: moved farther than snap_distance in the last solve */
   Vec           tangent, g_work; /* du/dε at the last equilibrium (FN_PREDICTOR_TANGENT); workspace */
   PetscBool     have_tangent;
   PetscReal     g0;         /* gradient norm the increment starts from, at least nominal_g0 */
@@ -118,6 +122,13 @@ static PetscErrorCode ReadOptions(FNRamp ramp)
      breaks (README, Fracture: what a run to failure costs). */
   ramp->resolve_rtol = 1e-2;
   PetscCall(PetscOptionsReal("-break_resolve_rtol", "Re-solves inside an avalanche converge to |g| <= this * g0, only its last state to -ramp_rtol (0: every one to -ramp_rtol)", NULL, ramp->resolve_rtol, &ramp->resolve_rtol, NULL));
+  /* A smooth increment moves nodes from the tangent's prediction by
+     O(increment^2): up to 0.06 um in the floppy half-density networks at
+     the nominal increment (a loose fibril end swinging), with the energy
+     released no more than the trapezoid's error; a snap moves the nodes that
+     snap by a sizeable part of a segment (0.15 um) and more. */
+  ramp->snap_distance = 0.05;
+  PetscCall(PetscOptionsReal("-snap_distance", "A node that moves farther than this from where a solve started it (the prediction) counts as snapped (um)", NULL, ramp->snap_distance, &ramp->snap_distance, NULL));
   ramp->easy_its = 4;
   PetscCall(PetscOptionsInt("-ramp_easy_its", "An increment solved in at most this many Newton iterations lets the next one grow (below -strain_step, after a cut, any converged one does)", NULL, ramp->easy_its, &ramp->easy_its, NULL));
   PetscOptionsEnd();
@@ -125,6 +136,7 @@ static PetscErrorCode ReadOptions(FNRamp ramp)
   PetscCheck(ramp->n_path > 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-strain_path: expected at least one strain");
   for (PetscInt i = 0; i < ramp->n_path; i++)
     PetscCheck(!PetscIsInfOrNanReal(ramp->path[i]) && PetscAbsReal(ramp->path[i]) < 1, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-strain_path: strain %g is not a strain between -1 and 1", (double)ramp->path[i]);
+  PetscCheck(ramp->snap_distance > 0 && !PetscIsInfOrNanReal(ramp->snap_distance), PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-snap_distance %g: expected a positive distance (um)", (double)ramp->snap_distance);
   PetscCheck(ramp->resolve_rtol >= 0 && ramp->resolve_rtol < 1, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-break_resolve_rtol %g: expected a number in [0, 1)", (double)ramp->resolve_rtol);
   PetscCheck(ramp->strain_step > 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-strain_step %g: expected a positive increment", (double)ramp->strain_step);
   PetscCheck(ramp->strain_step_max >= ramp->strain_step, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-strain_step_max %g: expected at least -strain_step %g", (double)ramp->strain_step_max, (double)ramp->strain_step);
@@ -176,6 +188,8 @@ PetscErrorCode FNRampCreate(FNEnergy energy, FNRamp *ramp_out)
   PetscCall(VecDuplicate(ramp->u, &ramp->u_saved));
   PetscCall(VecDuplicate(ramp->u, &ramp->u_previous));
   PetscCall(VecDuplicate(ramp->u, &ramp->u_trial));
+  PetscCall(VecDuplicate(ramp->u, &ramp->u_start));
+  PetscCall(PetscCalloc1(net->n_nodes, &ramp->moved));
   PetscCall(VecDuplicate(ramp->u, &ramp->tangent));
   PetscCall(VecDuplicate(ramp->u, &ramp->g_work));
   *ramp_out = ramp;
@@ -201,6 +215,8 @@ PetscErrorCode FNRampDestroy(FNRamp *ramp)
   PetscCall(VecDestroy(&(*ramp)->u_saved));
   PetscCall(VecDestroy(&(*ramp)->u_previous));
   PetscCall(VecDestroy(&(*ramp)->u_trial));
+  PetscCall(VecDestroy(&(*ramp)->u_start));
+  PetscCall(PetscFree((*ramp)->moved));
   PetscCall(VecDestroy(&(*ramp)->tangent));
   PetscCall(VecDestroy(&(*ramp)->g_work));
   PetscCall(PetscFree3((*ramp)->x, (*ramp)->x_reference, (*ramp)->gradient));
@@ -246,6 +262,41 @@ static PetscErrorCode MakeRow(FNRamp ramp, const FNEquilibriumOutcome *solve, FN
   PetscFunctionReturn(0);
 }
 
+/* The snaps of the solve that reached row's state from ramp->u_start:
+   the nodes that moved farther than -snap_distance, the clusters they form
+   (each a snap) and, when there is one, the energy the solve released at
+   fixed strain (released: the caller's measure of it). None where the
+   start was the first increment's affine guess, not a continuation. */
+static PetscErrorCode MeasureSnaps(FNRamp ramp, PetscReal released, FNRampRow *row)
+{
+  const PetscScalar *u, *start;
+  const PetscReal    d2      = PetscSqr(ramp->snap_distance);
+  PetscReal          largest = 0;
+
+  PetscFunctionBeginUser;
+  row->moved_nodes = 0;
+  PetscCall(VecGetArrayRead(ramp->u, &u));
+  PetscCall(VecGetArrayRead(ramp->u_start, &start));
+  for (PetscInt n = 0; n < ramp->net->n_nodes; n++) {
+    const PetscInt  d  = ramp->energy->dof[n];
+    const PetscReal r2 = d >= 0 ? PetscSqr(u[3 * d] - start[3 * d]) + PetscSqr(u[3 * d + 1] - start[3 * d + 1]) + PetscSqr(u[3 * d + 2] - start[3 * d + 2]) : 0;
+    ramp->moved[n]     = (PetscBool)(r2 > d2);
+    row->moved_nodes += ramp->moved[n];
+    largest = PetscMax(largest, r2);
+  }
+  PetscCall(VecRestoreArrayRead(ramp->u_start, &start));
+  PetscCall(VecRestoreArrayRead(ramp->u, &u));
+  if (!ramp->continuing) {
+    row->moved_nodes = 0;
+    PetscCall(PetscArrayzero(ramp->moved, ramp->net->n_nodes));
+  }
+  PetscCall(FNNetworkCountClusters(ramp->net, ramp->moved, &row->snaps));
+  row->released_energy = row->snaps ? released : 0;
+  PetscCall(PetscInfo(NULL, "Solve to strain %g: nodes moved up to %g um from its start; %" PetscInt_FMT " farther than %g um, in %" PetscInt_FMT " clusters; energy released %g pJ\n", (double)row->strain, (double)PetscSqrtReal(largest),
+                      row->moved_nodes, (double)ramp->snap_distance, row->snaps, (double)released));
+  PetscFunctionReturn(0);
+}
+
 /* du/dε at the equilibrium just accepted: H du/dε = -∂g/∂ε, with ∂g/∂ε the
    change of the gradient under a grip move of 1e-6 strain, by one CG solve
    with the factor the Newton solves have. Measured against the secant: 49
@@ -282,12 +333,14 @@ static PetscBool UsesTangent(FNRamp ramp)
 static PetscErrorCode Predict(FNRamp ramp, PetscBool have_previous, PetscReal step, PetscReal previous_step)
 {
   PetscFunctionBeginUser;
+  ramp->continuing = PETSC_TRUE;
   if (UsesTangent(ramp)) {
     PetscCall(VecWAXPY(ramp->u, step, ramp->tangent, ramp->u_saved));
   } else if (have_previous) {
     PetscCall(VecAXPBYPCZ(ramp->u, step / previous_step, -step / previous_step, 1, ramp->u_saved, ramp->u_previous));
   } else {
     PetscScalar *a;
+    ramp->continuing = PETSC_FALSE;
     PetscCall(VecGetArray(ramp->u, &a));
     for (PetscInt n = 0; n < ramp->net->n_nodes; n++) {
       const PetscInt d = ramp->energy->dof[n];
@@ -395,16 +448,24 @@ static PetscErrorCode Emit(FNRamp ramp, PetscReal progress, FNRampMonitor monito
 {
   PetscFunctionBeginUser;
   row->progress = progress;
+  ramp->summary.snaps += row->snaps;
+  ramp->summary.released_energy += row->released_energy;
   PetscCall(UpdateSummary(ramp, row, PETSC_FALSE, failure));
   PetscCall(monitor(ramp, row, ramp->x, ctx));
   PetscFunctionReturn(0);
 }
 
-/* An accepted equilibrium: its row, the summary, the monitor. */
+/* An accepted increment's equilibrium: its row with its snaps, the
+   summary, the monitor. The energy an increment released is the grips'
+   work over it (the trapezoid of the two stresses) less the change of the
+   stored energy: zero to O(increment^3) along a smooth path. */
 static PetscErrorCode Accept(FNRamp ramp, const FNEquilibriumOutcome *solve, PetscReal progress, FNRampMonitor monitor, void *ctx, FNRampRow *row, const char **failure)
 {
+  const FNRampRow *last = &ramp->last_row;
+
   PetscFunctionBeginUser;
   PetscCall(MakeRow(ramp, solve, row));
+  PetscCall(MeasureSnaps(ramp, 0.5 * (last->stress + row->stress) * ramp->section * ramp->L0 * (row->strain - last->strain) - (row->energy - last->energy), row));
   PetscCall(Emit(ramp, progress, monitor, ctx, row, failure));
   PetscFunctionReturn(0);
 }
@@ -431,10 +492,14 @@ static PetscErrorCode Avalanche(FNRamp ramp, FNRampRow *row, FNRampMonitor monit
   while (*ratio >= 1 && !*failure) {
     FNEquilibriumOutcome solve;
     PetscInt             n;
+    PetscReal            E_start; /* of the state the re-solve starts from, the breaks made */
 
     PetscCall(FNFractureBreak(ramp->fracture, ramp->x, ramp->strain, row->stress, batch, &n));
     PetscCall(StartIncrement(ramp, ramp->strain, ramp->strain, ramp->u));
     PetscCall(VecCopy(ramp->u, ramp->u_saved));
+    PetscCall(VecCopy(ramp->u, ramp->u_start));
+    ramp->continuing = PETSC_TRUE;
+    PetscCall(FNEnergyEvaluate(ramp->energy, ramp->x, NULL, &E_start, NULL));
     PetscCall(Solve(ramp, 10, ramp->resolve_rtol, &solve));
     /* A large avalanche can leave Newton stuck (a failed line search near a
        saddle as the crack opens): restart once from where it stopped, with a
@@ -501,6 +566,8 @@ static PetscErrorCode Avalanche(FNRamp ramp, FNRampRow *row, FNRampMonitor monit
         PetscCall(MakeRow(ramp, &solve, row));
       }
     }
+    /* At fixed strain the energy released is the drop the re-solve made. */
+    PetscCall(MeasureSnaps(ramp, E_start - row->energy, row));
     PetscCall(Emit(ramp, 0, monitor, ctx, row, failure)); /* progress 0: a re-solve, not a step along the path */
   }
   if (total) {
@@ -560,6 +627,7 @@ static PetscErrorCode Increment(FNRamp ramp, Walk *w, PetscReal goal, FNRampMoni
     }
   }
   PetscCall(StartIncrement(ramp, w->strain, target, ramp->u_saved));
+  PetscCall(VecCopy(ramp->u, ramp->u_start));
   PetscCall(Solve(ramp, 1, 0, &solve));
   if (!solve.converged) {
     /* Back to the last equilibrium, with a fresh factor and half the step. */

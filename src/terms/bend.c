@@ -141,6 +141,6 @@ static PetscErrorCode View(FNTerm term, PetscViewer viewer)
 PetscErrorCode FNTermCreate_Bend(FNTerm term)
 {
   PetscFunctionBeginUser;
-  term->ops = (FNTermOps){Setup, NULL, Energy, Hessian, ElementState, View, NULL, NULL, NULL, NULL};
+  term->ops = (FNTermOps){.setup = Setup, .energy = Energy, .hessian = Hessian, .element_state = ElementState, .view = View};
   PetscFunctionReturn(0);
 }

@@ -44,3 +44,33 @@ PetscErrorCode FNTermDestroy(FNTerm *term)
   PetscCall(PetscFree(*term));
   PetscFunctionReturn(0);
 }
+
+PetscErrorCode FNEngagementsAdd(FNEngagements *list, PetscInt p, PetscInt q, const PetscReal normal[3], PetscReal gap, PetscReal stiffness)
+{
+  PetscFunctionBeginUser;
+  if (list->n == list->capacity) {
+    list->capacity = PetscMax(2 * list->capacity, 16);
+    PetscCall(PetscRealloc(2 * list->capacity * sizeof(PetscInt), &list->node));
+    PetscCall(PetscRealloc(3 * list->capacity * sizeof(PetscReal), &list->normal));
+    PetscCall(PetscRealloc(list->capacity * sizeof(PetscReal), &list->gap));
+    PetscCall(PetscRealloc(list->capacity * sizeof(PetscReal), &list->stiffness));
+  }
+  list->node[2 * list->n]     = p;
+  list->node[2 * list->n + 1] = q;
+  for (PetscInt k = 0; k < 3; k++) list->normal[3 * list->n + k] = normal[k];
+  list->gap[list->n]       = gap;
+  list->stiffness[list->n] = stiffness;
+  list->n++;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNEngagementsDestroy(FNEngagements *list)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscFree(list->node));
+  PetscCall(PetscFree(list->normal));
+  PetscCall(PetscFree(list->gap));
+  PetscCall(PetscFree(list->stiffness));
+  PetscCall(PetscMemzero(list, sizeof(*list)));
+  PetscFunctionReturn(0);
+}

@@ -201,6 +201,35 @@ static PetscErrorCode SetState(FNTerm term, const PetscReal *state)
   PetscFunctionReturn(0);
 }
 
+/* The pairs apart at x (beyond the range: no curvature in the Newton
+   model) that the step would bring within range, with the potential's
+   curvature just inside it (72 eps / r_c^2 for WCA: about 1676 N/m). */
+static PetscErrorCode Engaging(FNTerm term, const PetscReal *x, const PetscReal *step, FNEngagements *list)
+{
+  const Repulsion *rep = (const Repulsion *)term->data;
+  PetscReal        phi, dphi, stiffness;
+
+  PetscFunctionBeginUser;
+  FNRepulsionPotential(&rep->parameters, rep->range * (1 - 1e-12), &phi, &dphi, &stiffness);
+  if (!(stiffness > 0)) PetscFunctionReturn(0);
+  for (PetscInt e = 0; e < term->n_elements; e++) {
+    const PetscInt p = term->element[2 * e], q = term->element[2 * e + 1];
+    PetscReal      d[3], D[3], r2 = 0, R2 = 0;
+    for (PetscInt k = 0; k < 3; k++) {
+      d[k] = x[3 * q + k] - x[3 * p + k];
+      D[k] = d[k] + step[3 * q + k] - step[3 * p + k];
+      r2 += d[k] * d[k];
+      R2 += D[k] * D[k];
+    }
+    if (r2 < rep->range * rep->range || R2 >= rep->range * rep->range) continue;
+    {
+      const PetscReal r = PetscSqrtReal(r2), n[3] = {d[0] / r, d[1] / r, d[2] / r};
+      PetscCall(FNEngagementsAdd(list, p, q, n, rep->range - r, stiffness));
+    }
+  }
+  PetscFunctionReturn(0);
+}
+
 static PetscErrorCode Setup(FNTerm term)
 {
   Repulsion *rep;
@@ -246,6 +275,16 @@ static PetscErrorCode Destroy(FNTerm term)
 PetscErrorCode FNTermCreate_Repulsion(FNTerm term)
 {
   PetscFunctionBeginUser;
-  term->ops = (FNTermOps){Setup, Update, FNPairTermEnergy, FNPairTermHessian, FNPairTermElementState, View, Destroy, LimitStep, GetState, SetState};
+  term->ops = (FNTermOps){.setup         = Setup,
+                          .update        = Update,
+                          .energy        = FNPairTermEnergy,
+                          .hessian       = FNPairTermHessian,
+                          .element_state = FNPairTermElementState,
+                          .view          = View,
+                          .destroy       = Destroy,
+                          .limit_step    = LimitStep,
+                          .get_state     = GetState,
+                          .set_state     = SetState,
+                          .engaging      = Engaging};
   PetscFunctionReturn(0);
 }

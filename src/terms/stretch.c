@@ -45,6 +45,6 @@ static PetscErrorCode View(FNTerm term, PetscViewer viewer)
 PetscErrorCode FNTermCreate_Stretch(FNTerm term)
 {
   PetscFunctionBeginUser;
-  term->ops = (FNTermOps){Setup, NULL, FNPairTermEnergy, FNPairTermHessian, FNPairTermElementState, View, NULL, NULL, NULL, NULL};
+  term->ops = (FNTermOps){.setup = Setup, .energy = FNPairTermEnergy, .hessian = FNPairTermHessian, .element_state = FNPairTermElementState, .view = View};
   PetscFunctionReturn(0);
 }

@@ -48,13 +48,18 @@ else echo "not ok ramp_stop_names_the_stuck_region: $(tail -1 "$tmp/log")"; fi
 if awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; if (!("lowest_curvature" in c)) bad = 1; next }
   NR > 2 && !($c["lowest_curvature"] + 0 > -1e-8 && $c["lowest_curvature"] != "") { bad = 1 } END { exit bad }' "$tmp/out/curve.csv"; then echo "ok ramp_lowest_curvature_column"
 else echo "not ok ramp_lowest_curvature_column: $(head -3 "$tmp/out/curve.csv" | tr '\n' '|')"; fi
-for case in "-strain_step -1|-strain_step" "-strain_path 0.1,2|-strain_path" "-terms stretch,bend,link,repulsion,link|-terms: 5 values given" "-ramp_rtol 0|-ramp_rtol" "-ramp_stall_rtol 1|-ramp_stall_rtol"; do
+for case in "-strain_step -1|-strain_step" "-strain_path 0.1,2|-strain_path" "-terms stretch,bend,link,repulsion,link|-terms: 5 values given" "-ramp_rtol 0|-ramp_rtol" "-ramp_stall_rtol 1|-ramp_stall_rtol" "-cholmod_max_memory 0|-cholmod_max_memory" "-snap_distance 0|-snap_distance" "-ramp_budgets 0|-ramp_budgets"; do
   opt=${case%%|*} want=${case#*|}
   # shellcheck disable=SC2086
   if "$bin" ramp -net "$tmp/net.txt" -out "$tmp/bad" $opt > /dev/null 2> "$tmp/err"; then echo "not ok ramp_bad_option $opt: accepted"
   elif [ "$(wc -l < "$tmp/err")" -eq 1 ] && grep -q -- "$want" "$tmp/err"; then echo "ok ramp_bad_option $opt"
   else echo "not ok ramp_bad_option $opt: $(head -c 300 "$tmp/err" | tr '\n' '|')"; fi
 done
+# A factor larger than the memory it may take is said at the first
+# factorisation, with the preconditioner that fits.
+if "$bin" ramp -net "$tmp/net.txt" -out "$tmp/big" -strain_max 0.01 -cholmod_max_memory 1e-9 > /dev/null 2> "$tmp/err"; then echo "not ok ramp_factor_too_large_names_the_way_out: accepted"
+elif [ "$(wc -l < "$tmp/err")" -eq 1 ] && grep -q "more than -cholmod_max_memory 1e-09 GB.*-options_file petsc-options/solver-iterative.opts" "$tmp/err"; then echo "ok ramp_factor_too_large_names_the_way_out"
+else echo "not ok ramp_factor_too_large_names_the_way_out: $(head -c 300 "$tmp/err" | tr '\n' '|')"; fi
 # Lists of any length are read whole (PETSc's readers stop silently at the
 # array's size): a path of 33 strains ends at its 33rd, 70 snapshot strains
 # give 70 snapshots.
