@@ -146,21 +146,34 @@ static void Join(PetscInt *parent, PetscInt a, PetscInt b)
   if (a != b) parent[PetscMax(a, b)] = PetscMin(a, b);
 }
 
+/* The union-find forest of the intact network (segments and link springs),
+   among the nodes marked in member[] (NULL: all); *parent is the caller's to
+   free. */
+static PetscErrorCode JoinIntact(FNNetwork net, const PetscBool member[], PetscInt **parent)
+{
+  PetscInt *p;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMalloc1(PetscMax(net->n_nodes, 1), &p));
+  for (PetscInt n = 0; n < net->n_nodes; n++) p[n] = n;
+  for (PetscInt s = 0; s < net->n_segments; s++) {
+    const PetscInt a = net->segment[2 * s], b = net->segment[2 * s + 1];
+    if (!net->segment_broken[s] && (!member || (member[a] && member[b]))) Join(p, a, b);
+  }
+  for (PetscInt l = 0; l < FN_LINK_SPRINGS * net->n_links; l++) {
+    const PetscInt a = net->link_spring[2 * l], b = net->link_spring[2 * l + 1];
+    if (!net->link_broken[l / FN_LINK_SPRINGS] && (!member || (member[a] && member[b]))) Join(p, a, b);
+  }
+  *parent = p;
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode FNNetworkCountClusters(FNNetwork net, const PetscBool member[], PetscInt *clusters)
 {
   PetscInt *parent;
 
   PetscFunctionBeginUser;
-  PetscCall(PetscMalloc1(PetscMax(net->n_nodes, 1), &parent));
-  for (PetscInt n = 0; n < net->n_nodes; n++) parent[n] = n;
-  for (PetscInt s = 0; s < net->n_segments; s++) {
-    const PetscInt a = net->segment[2 * s], b = net->segment[2 * s + 1];
-    if (!net->segment_broken[s] && member[a] && member[b]) Join(parent, a, b);
-  }
-  for (PetscInt l = 0; l < FN_LINK_SPRINGS * net->n_links; l++) {
-    const PetscInt a = net->link_spring[2 * l], b = net->link_spring[2 * l + 1];
-    if (!net->link_broken[l / FN_LINK_SPRINGS] && member[a] && member[b]) Join(parent, a, b);
-  }
+  PetscCall(JoinIntact(net, member, &parent));
   *clusters = 0;
   for (PetscInt n = 0; n < net->n_nodes; n++) *clusters += member[n] && Root(parent, n) == n;
   PetscCall(PetscFree(parent));
@@ -172,12 +185,7 @@ PetscErrorCode FNNetworkSpanningFraction(FNNetwork net, PetscReal *fraction)
   PetscInt *parent, first_grip[3] = {-1, -1, -1}, in_cluster = 0;
 
   PetscFunctionBeginUser;
-  PetscCall(PetscMalloc1(net->n_nodes, &parent));
-  for (PetscInt n = 0; n < net->n_nodes; n++) parent[n] = n;
-  for (PetscInt s = 0; s < net->n_segments; s++)
-    if (!net->segment_broken[s]) Join(parent, net->segment[2 * s], net->segment[2 * s + 1]);
-  for (PetscInt l = 0; l < FN_LINK_SPRINGS * net->n_links; l++)
-    if (!net->link_broken[l / FN_LINK_SPRINGS]) Join(parent, net->link_spring[2 * l], net->link_spring[2 * l + 1]);
+  PetscCall(JoinIntact(net, NULL, &parent));
   /* Each grip moves as one rigid body, so its nodes belong together. */
   for (PetscInt n = 0; n < net->n_nodes; n++) {
     const PetscInt g = net->grip[n];

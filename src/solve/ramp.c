@@ -274,7 +274,9 @@ static PetscErrorCode MeasureSnaps(FNRamp ramp, PetscReal released, FNRampRow *r
   PetscReal          largest = 0;
 
   PetscFunctionBeginUser;
-  row->moved_nodes = 0;
+  row->moved_nodes = row->snaps = 0;
+  row->released_energy          = 0;
+  if (!ramp->continuing) PetscFunctionReturn(0);
   PetscCall(VecGetArrayRead(ramp->u, &u));
   PetscCall(VecGetArrayRead(ramp->u_start, &start));
   for (PetscInt n = 0; n < ramp->net->n_nodes; n++) {
@@ -286,10 +288,6 @@ static PetscErrorCode MeasureSnaps(FNRamp ramp, PetscReal released, FNRampRow *r
   }
   PetscCall(VecRestoreArrayRead(ramp->u_start, &start));
   PetscCall(VecRestoreArrayRead(ramp->u, &u));
-  if (!ramp->continuing) {
-    row->moved_nodes = 0;
-    PetscCall(PetscArrayzero(ramp->moved, ramp->net->n_nodes));
-  }
   PetscCall(FNNetworkCountClusters(ramp->net, ramp->moved, &row->snaps));
   row->released_energy = row->snaps ? released : 0;
   PetscCall(PetscInfo(NULL, "Solve to strain %g: nodes moved up to %g um from its start; %" PetscInt_FMT " farther than %g um, in %" PetscInt_FMT " clusters; energy released %g pJ\n", (double)row->strain, (double)PetscSqrtReal(largest),
