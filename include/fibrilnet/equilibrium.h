@@ -8,6 +8,19 @@
 #include "fibrilnet/energy.h"
 #include "fibrilnet/util.h"
 
+/* When to rebuild a lagged preconditioner (solve/lag.c): after a solve that
+   cost more CG iterations than the average solve since the newest build, the
+   build's cost counted in; or, with fixed_its > 0, after one of more than
+   fixed_its iterations; or after a failed solve. */
+typedef struct {
+  PetscReal cost;      /* a build, in CG iterations */
+  PetscInt  fixed_its; /* > 0: the fixed rule instead */
+  PetscInt  solves_since, its_since;
+  PetscBool due; /* rebuild at the next set-up */
+} FNLag;
+void FNLagSolveDone(FNLag *lag, PetscInt its, PetscBool failed);
+void FNLagBuilt(FNLag *lag);
+
 /* A PCSHELL holding a CHOLMOD Cholesky factor of the operator (+ β I). The
    factor is kept (lagged) across Newton iterations and increments and redone
    only when FNCholmodRequestRefactor() asked for it or the pattern changed;
@@ -90,10 +103,11 @@ PetscErrorCode FNLineSearchStartSolve(SNESLineSearch ls, PetscReal gradient_floo
 PetscErrorCode FNLineSearchGetStats(SNESLineSearch ls, PetscInt *tried, PetscInt *accepted, PetscInt *iterations);
 
 /* The lowest curvature of the energy: the smallest eigenvalue of a Hessian
-   over free nodes, by LOBPCG preconditioned with a CHOLMOD factor (may be
-   NULL), each call starting from the previous call's eigenvector. */
+   over free nodes, by LOBPCG preconditioned with a CHOLMOD factor or, when
+   chol is NULL, with the Newton solve's PETSc preconditioner (either may
+   be NULL: none), each call starting from the previous call's eigenvector. */
 typedef struct _p_FNStability *FNStability;
-PetscErrorCode                 FNStabilityCreate(FNCholmod chol, FNStability *stability);
+PetscErrorCode                 FNStabilityCreate(FNCholmod chol, PC newton_pc, FNStability *stability);
 PetscErrorCode                 FNStabilityDestroy(FNStability *stability);
 /* *lambda (N/m, per unit displacement) and its eigenvector v (may be NULL). */
 PetscErrorCode FNStabilityLowest(FNStability stability, Mat H, PetscReal *lambda, Vec v, PetscInt *its);

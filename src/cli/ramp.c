@@ -8,6 +8,7 @@
 #include "fibrilnet.h"
 #include <errno.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -548,8 +549,11 @@ PetscErrorCode FNCommandRamp(void)
   }
   if (completed) {
     FNRampSummary s;
+    struct rusage usage;
     PetscCall(FNRampGetSummary(ramp, &s));
-    PetscCall(PetscPrintf(PETSC_COMM_WORLD, "ramp completed: %s; %" PetscInt_FMT " equilibria in %s/curve.csv; %" PetscInt_FMT " snaps released %.6g pJ\n", message, out.n_rows, out.dir, s.snaps, (double)s.released_energy));
+    getrusage(RUSAGE_SELF, &usage); /* ru_maxrss: kB on Linux */
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD, "ramp completed: %s; %" PetscInt_FMT " equilibria in %s/curve.csv; %" PetscInt_FMT " snaps released %.6g pJ; peak memory %.3g GB\n", message, out.n_rows, out.dir, s.snaps, (double)s.released_energy,
+                          (double)usage.ru_maxrss / (1024.0 * 1024.0)));
   }
   /* The message is the ramp's own (freed with it), the error comes after. */
   PetscCall(PetscStrncpy(why, message, sizeof(why)));

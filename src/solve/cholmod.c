@@ -30,15 +30,10 @@ struct _p_FNCholmod {
   cholmod_dense   *x, *y, *e; /* solve workspace */
   Mat              analysed;  /* the matrix whose pattern was analysed */
   PetscObjectState nonzero_state;
-  PetscBool        refactor; /* refactor at the next set-up */
   PetscReal        shift;    /* β of the current factor, relative to the mean diagonal */
   PetscInt         factorizations;
   PetscReal        seconds;
-  /* Lagging: what a factorisation costs in CG iterations, and the solves and
-     CG iterations since the newest factor. */
-  PetscReal factor_cost;
-  PetscInt  solves_since, its_since;
-  PetscInt  refactor_its;   /* > 0: refactor past this many iterations instead */
+  FNLag     lag;            /* when to refactor; its cost: a factorisation in CG iterations */
   PetscReal shift_min;      /* smallest shift, relative to the mean diagonal */
   PetscReal max_memory;     /* GB the factor may take (-cholmod_max_memory) */
   PetscInt  factor_threads; /* BLAS threads during a factorisation */
@@ -192,9 +187,9 @@ static PetscErrorCode Analyse(FNCholmod chol, Mat A)
      floor of 60. The cost is a model, counted, not timed, and the same
      whatever the thread count: a decision that read the clock or the
      threads would make the run's path depend on them. */
-  chol->factor_cost = 0.68 * chol->common.fl / (25 * PetscMax(chol->common.lnz, 1));
-  if (chol->single_solve) chol->factor_cost /= 0.5;
-  chol->factor_cost = PetscMax(chol->factor_cost, 60);
+  chol->lag.cost = 0.68 * chol->common.fl / (25 * PetscMax(chol->common.lnz, 1));
+  if (chol->single_solve) chol->lag.cost /= 0.5;
+  chol->lag.cost = PetscMax(chol->lag.cost, 60);
   chol->analysed    = A;
   PetscCall(MatGetNonzeroState(A, &chol->nonzero_state));
   PetscFunctionReturn(0);
@@ -248,9 +243,7 @@ static PetscErrorCode Factor(FNCholmod chol, Mat A, PetscBool exact)
   PetscCall(Unwrap(&csc));
   PetscCall(PetscLogEventEnd(event_factor, 0, 0, 0, 0));
   PetscCall(MakeSingle(chol));
-  chol->refactor     = PETSC_FALSE;
-  chol->solves_since = 0;
-  chol->its_since    = 0;
+  FNLagBuilt(&chol->lag);
   chol->factorizations++;
   chol->seconds += MPI_Wtime() - t0;
   PetscFunctionReturn(0);
@@ -270,11 +263,11 @@ static PetscErrorCode SetUp(PC pc)
      old one, of the old pattern, still preconditions the new Hessian, and is
      kept until the lagging rule asks for a new one; only then is the new
      pattern analysed. */
-  if (!chol->factor || A != chol->analysed || (state != chol->nonzero_state && chol->refactor)) {
+  if (!chol->factor || A != chol->analysed || (state != chol->nonzero_state && chol->lag.due)) {
     PetscCall(Analyse(chol, A));
-    chol->refactor = PETSC_TRUE;
+    chol->lag.due = PETSC_TRUE;
   }
-  if (chol->refactor) PetscCall(Factor(chol, A, PETSC_FALSE));
+  if (chol->lag.due) PetscCall(Factor(chol, A, PETSC_FALSE));
   PetscFunctionReturn(0);
 }
 
@@ -372,7 +365,7 @@ PetscErrorCode FNCholmodCreate(PC pc, FNCholmod *chol_out)
   chol->common.nmethods           = 2;
   chol->common.method[0].ordering = CHOLMOD_AMD;
   chol->common.method[1].ordering = CHOLMOD_NESDIS;
-  chol->refactor                  = PETSC_TRUE;
+  chol->lag.due                   = PETSC_TRUE;
   /* A piece the crack has nearly freed (held by one contact or hinge) makes
      the convex part singular to round-off, and P⁻¹g huge on it, so the step
      cap then stalls Newton; a floor on the shift keeps P⁻¹ bounded there
@@ -407,44 +400,30 @@ PetscErrorCode FNCholmodCreate(PC pc, FNCholmod *chol_out)
 PetscErrorCode FNCholmodRequestRefactor(FNCholmod chol)
 {
   PetscFunctionBeginUser;
-  chol->refactor = PETSC_TRUE;
+  chol->lag.due = PETSC_TRUE;
   PetscFunctionReturn(0);
 }
 
-/* The lagging rule: the average cost of a linear solve since the newest
-   factorisation, the factorisation included, falls while the factor is fresh
-   and rises once CG needs more iterations than that average; then a new
-   factor pays. Refactoring at that point minimises the average cost per
-   solve when iteration counts grow with the factor's age. A floppy network,
-   whose convex part preconditions poorly even when fresh, is not refactored
-   in vain, since the rule compares with what the factor has been doing. */
 PetscErrorCode FNCholmodSolveDone(FNCholmod chol, PetscInt its, PetscBool failed)
 {
   PetscFunctionBeginUser;
-  chol->solves_since++;
-  chol->its_since += its;
-  if (failed)
-    chol->refactor = PETSC_TRUE;
-  else if (chol->refactor_its > 0)
-    chol->refactor = (PetscBool)(chol->refactor || its > chol->refactor_its);
-  else if (its > (chol->factor_cost + chol->its_since) / chol->solves_since)
-    chol->refactor = PETSC_TRUE;
-  if (chol->refactor)
-    PetscCall(PetscInfo(NULL, "CHOLMOD factor %" PetscInt_FMT " (cost %.0f CG iterations) retired after %" PetscInt_FMT " solves, %" PetscInt_FMT " iterations\n", chol->factorizations, (double)chol->factor_cost, chol->solves_since, chol->its_since));
+  FNLagSolveDone(&chol->lag, its, failed);
+  if (chol->lag.due)
+    PetscCall(PetscInfo(NULL, "CHOLMOD factor %" PetscInt_FMT " (cost %.0f CG iterations) retired after %" PetscInt_FMT " solves, %" PetscInt_FMT " iterations\n", chol->factorizations, (double)chol->lag.cost, chol->lag.solves_since, chol->lag.its_since));
   PetscFunctionReturn(0);
 }
 
 PetscErrorCode FNCholmodSetRefactorIterations(FNCholmod chol, PetscInt its)
 {
   PetscFunctionBeginUser;
-  chol->refactor_its = its;
+  chol->lag.fixed_its = its;
   PetscFunctionReturn(0);
 }
 
 PetscErrorCode FNCholmodRefactorPending(FNCholmod chol, Mat P, PetscBool *pending)
 {
   PetscFunctionBeginUser;
-  *pending = (PetscBool)(chol->refactor || !chol->factor || P != chol->analysed);
+  *pending = (PetscBool)(chol->lag.due || !chol->factor || P != chol->analysed);
   PetscFunctionReturn(0);
 }
 
@@ -454,10 +433,10 @@ PetscErrorCode FNCholmodGetState(FNCholmod chol, FNCholmodState *state)
   PetscCall(PetscMemzero(state, sizeof(*state)));
   state->shift          = chol->shift;
   state->factorizations = chol->factorizations;
-  state->solves_since   = chol->solves_since;
-  state->its_since      = chol->its_since;
+  state->solves_since   = chol->lag.solves_since;
+  state->its_since      = chol->lag.its_since;
   state->factor_threads = chol->factor_threads;
-  state->refactor       = chol->refactor;
+  state->refactor       = chol->lag.due;
   state->has_factor     = (PetscBool)(chol->factor && chol->factorizations > 0);
   PetscFunctionReturn(0);
 }
@@ -471,9 +450,9 @@ PetscErrorCode FNCholmodRestore(FNCholmod chol, Mat P, const FNCholmodState *sta
     PetscCall(Factor(chol, P, PETSC_TRUE));
   }
   chol->factorizations = state->factorizations;
-  chol->solves_since   = state->solves_since;
-  chol->its_since      = state->its_since;
-  chol->refactor       = state->refactor;
+  chol->lag.solves_since = state->solves_since;
+  chol->lag.its_since    = state->its_since;
+  chol->lag.due          = state->refactor;
   PetscFunctionReturn(0);
 }
 

@@ -3,7 +3,9 @@
    Hessian its Jacobian, the energy its objective. Linear systems are solved
    by CG preconditioned with a lagged CHOLMOD factor (solve/cholmod.c) of the
    Hessian's element-wise convex part, which stays positive definite where
-   the Hessian is not; the line search "fibrilnet" (solve/linesearch.c)
+   the Hessian is not, or with a PETSc preconditioner of it (-pc_type, for
+   networks whose factor does not fit) lagged by the same rule (solve/lag.c);
+   the line search "fibrilnet" (solve/linesearch.c)
    relaxes the few nodes a step leaves its quadratic model with. A state
    converged to -ramp_rtol is then checked to be a minimum: the lowest
    curvature of the Hessian (solve/stability.c); at a saddle the state is
@@ -15,7 +17,9 @@ struct _p_FNEquilibrium {
   PetscReal  *x;        /* full positions, shared with the owner */
   PetscReal  *gradient; /* all nodes */
   SNES        snes;
-  FNCholmod   chol; /* NULL when the user chose another -pc_type */
+  FNCholmod   chol; /* NULL when the user chose another -pc_type: */
+  FNLag       pc_lag;    /* when that PETSc preconditioner is rebuilt */
+  PetscInt    pc_builds; /* and how many times it was */
   FNRelax     relax;
   FNStability stability; /* NULL: -ramp_stability false */
   Vec         u, v, u_try;
@@ -78,21 +82,36 @@ static PetscErrorCode FormGradient(SNES snes, Vec u, Vec g, void *ctx)
 }
 
 /* The exact Hessian, and its element-wise convex part as the matrix the
-   preconditioner is built from, assembled only when it will be factored. */
+   preconditioner is built from: for the CHOLMOD factor assembled only when
+   it will be factored; for a PETSc preconditioner every time (a new pattern
+   clears the matrix, and its finest level may apply the matrix itself),
+   the preconditioner rebuilt only when the lagging rule says so. */
 static PetscErrorCode FormHessian(SNES snes, Vec u, Mat J, Mat P, void *ctx)
 {
   FNEquilibrium eq = (FNEquilibrium)ctx;
   Mat           H, H_convex;
-  PetscBool     needed = PETSC_TRUE;
+  PetscBool     build;
 
   PetscFunctionBeginUser;
   PetscCall(FNEquilibriumScatter(eq, u));
   PetscCall(FNEnergyHessian(eq->energy, eq->x, &H));
-  if (eq->chol) PetscCall(FNCholmodRefactorPending(eq->chol, P, &needed));
-  if (needed) PetscCall(FNEnergyConvexHessian(eq->energy, eq->x, &H_convex));
-  if (needed && eq->chol) {
+  if (eq->chol)
+    PetscCall(FNCholmodRefactorPending(eq->chol, P, &build));
+  else
+    build = (PetscBool)(eq->pc_lag.due || !eq->pc_builds);
+  if (build || !eq->chol) PetscCall(FNEnergyConvexHessian(eq->energy, eq->x, &H_convex));
+  if (build) {
     PetscCall(PetscArraycpy(eq->x_factor, eq->x, 3 * eq->energy->net->n_nodes));
     PetscCall(FNEnergyKeep(eq->energy));
+  }
+  if (!eq->chol) {
+    KSP ksp;
+    PetscCall(SNESGetKSP(eq->snes, &ksp));
+    PetscCall(KSPSetReusePreconditioner(ksp, (PetscBool)!build));
+    if (build) {
+      eq->pc_builds++;
+      FNLagBuilt(&eq->pc_lag);
+    }
   }
   PetscFunctionReturn(0);
 }
@@ -119,7 +138,10 @@ static PetscErrorCode PostSolve(KSP ksp, Vec b, Vec x, void *ctx)
     PetscCall(PetscInfo(ksp, "Negative curvature at the first CG iteration: taking the preconditioned gradient step\n"));
   } else if (reason == KSP_DIVERGED_INDEFINITE_MAT)
     PetscCall(PetscInfo(ksp, "Negative curvature after %" PetscInt_FMT " CG iterations: taking the truncated Newton step\n", its));
-  if (eq->chol) PetscCall(FNCholmodSolveDone(eq->chol, its, (PetscBool)(reason < 0 && reason != KSP_DIVERGED_INDEFINITE_MAT)));
+  if (eq->chol)
+    PetscCall(FNCholmodSolveDone(eq->chol, its, (PetscBool)(reason < 0 && reason != KSP_DIVERGED_INDEFINITE_MAT)));
+  else
+    FNLagSolveDone(&eq->pc_lag, its, (PetscBool)(reason < 0 && reason != KSP_DIVERGED_INDEFINITE_MAT));
   PetscFunctionReturn(0);
 }
 
@@ -183,8 +205,10 @@ static PetscErrorCode ReadOptions(FNEquilibrium eq, PetscReal default_rtol)
   eq->atol = 1e-11;
   PetscCall(PetscOptionsReal("-ramp_atol", "Converged when |g| <= ramp_atol (uN), whatever g0", NULL, eq->atol, &eq->atol, NULL));
   eq->refactor_its = 0;
-  PetscCall(PetscOptionsInt("-ramp_refactor_its", "Refactor the CHOLMOD preconditioner when CG needed more iterations than this (0: when a solve costs more than the average solve since the last factorisation, the factorisation included)", NULL,
+  PetscCall(PetscOptionsInt("-ramp_refactor_its", "Refactor the CHOLMOD preconditioner (rebuild another -pc_type) when CG needed more iterations than this (0: when a solve costs more than the average solve since the last factorisation, the factorisation included)", NULL,
                             eq->refactor_its, &eq->refactor_its, NULL));
+  eq->pc_lag.cost = 40;
+  PetscCall(PetscOptionsReal("-ramp_pc_cost", "What building a -pc_type other than the CHOLMOD factor costs, in CG iterations, for the lagging rule", NULL, eq->pc_lag.cost, &eq->pc_lag.cost, NULL));
   PetscCall(PetscOptionsBool("-ramp_stability", "Check that every equilibrium is a minimum (lowest curvature of the Hessian, LOBPCG) and leave saddles along their negative curvature", NULL, stability, &stability, NULL));
   eq->budgets = 20;
   PetscCall(PetscOptionsInt("-ramp_budgets", "A solve still progressing (|g| halved or the energy materially lower over ten iterations) at -snes_max_it iterations goes on, up to this many times -snes_max_it", NULL, eq->budgets, &eq->budgets, NULL));
@@ -194,6 +218,8 @@ static PetscErrorCode ReadOptions(FNEquilibrium eq, PetscReal default_rtol)
   PetscCheck(eq->rtol > 0 && eq->rtol < 1, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-ramp_rtol %g: expected a number in (0, 1)", (double)eq->rtol);
   PetscCheck(eq->stall_rtol >= 0 && eq->stall_rtol < 1, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-ramp_stall_rtol %g: expected a number in [0, 1)", (double)eq->stall_rtol);
   PetscCheck(eq->atol >= 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-ramp_atol %g: expected a number >= 0", (double)eq->atol);
+  PetscCheck(eq->pc_lag.cost >= 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-ramp_pc_cost %g: expected a number >= 0 (CG iterations)", (double)eq->pc_lag.cost);
+  eq->pc_lag.fixed_its = eq->refactor_its;
   PetscCheck(eq->budgets >= 1, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-ramp_budgets %" PetscInt_FMT ": expected at least 1", eq->budgets);
   PetscCheck(eq->max_escapes >= 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-ramp_stability_escapes %" PetscInt_FMT ": expected a number >= 0", eq->max_escapes);
   if (!stability) eq->max_escapes = -1; /* no check */
@@ -247,15 +273,23 @@ PetscErrorCode FNEquilibriumCreate(FNEnergy energy, PetscReal *x, PetscReal defa
   PetscCall(SNESSetFromOptions(eq->snes));
   /* -pc_type replaced the CHOLMOD shell (and freed it). */
   PetscCall(PCGetType(pc, &type));
-  if (strcmp(type, PCSHELL))
+  if (strcmp(type, PCSHELL)) {
+    PetscBool is_gamg, given;
     eq->chol = NULL;
-  else
+    /* GAMG reuses its first interpolation in every rebuild by default, so a
+       rebuilt preconditioner would depend on the run's history and a
+       resumed run, whose first build is another, would leave the
+       uninterrupted one's path. */
+    PetscCall(PetscObjectTypeCompare((PetscObject)pc, PCGAMG, &is_gamg));
+    PetscCall(PetscOptionsHasName(NULL, NULL, "-pc_gamg_reuse_interpolation", &given));
+    if (is_gamg && !given) PetscCall(PCGAMGSetReuseInterpolation(pc, PETSC_FALSE));
+  } else
     PetscCall(FNCholmodSetRefactorIterations(eq->chol, eq->refactor_its));
   box_size = PetscMax(energy->net->box[0], PetscMax(energy->net->box[1], energy->net->box[2]));
   PetscCall(FNRelaxCreate(energy, x, &eq->relax));
   PetscCall(SNESGetLineSearch(eq->snes, &ls));
   PetscCall(FNLineSearchSetEnergy(ls, energy, x, eq->relax, eq->chol, box_size));
-  if (eq->max_escapes >= 0) PetscCall(FNStabilityCreate(eq->chol, &eq->stability));
+  if (eq->max_escapes >= 0) PetscCall(FNStabilityCreate(eq->chol, pc, &eq->stability));
   *eq_out = eq;
   PetscFunctionReturn(0);
 }
@@ -323,7 +357,10 @@ PetscErrorCode FNEquilibriumGradient(FNEquilibrium eq, Vec u, Vec g)
 PetscErrorCode FNEquilibriumRequestRefactor(FNEquilibrium eq)
 {
   PetscFunctionBeginUser;
-  if (eq->chol) PetscCall(FNCholmodRequestRefactor(eq->chol));
+  if (eq->chol)
+    PetscCall(FNCholmodRequestRefactor(eq->chol));
+  else
+    eq->pc_lag.due = PETSC_TRUE;
   PetscFunctionReturn(0);
 }
 
@@ -335,7 +372,10 @@ PetscErrorCode FNEquilibriumGetStats(FNEquilibrium eq, PetscInt *factorizations,
   PetscFunctionBeginUser;
   if (factorizations) {
     *factorizations = 0;
-    if (eq->chol) PetscCall(FNCholmodGetStats(eq->chol, factorizations, NULL, NULL));
+    if (eq->chol)
+      PetscCall(FNCholmodGetStats(eq->chol, factorizations, NULL, NULL));
+    else
+      *factorizations = eq->pc_builds;
   }
   PetscCall(SNESGetLineSearch(eq->snes, &ls));
   PetscCall(FNLineSearchGetStats(ls, &tried, &accepted, &its));
@@ -510,7 +550,15 @@ PetscErrorCode FNEquilibriumSave(FNEquilibrium eq, FILE *f)
 
   PetscFunctionBeginUser;
   PetscCall(PetscMemzero(&state, sizeof(state)));
-  if (eq->chol) PetscCall(FNCholmodGetState(eq->chol, &state));
+  if (eq->chol)
+    PetscCall(FNCholmodGetState(eq->chol, &state));
+  else {
+    state.factorizations = eq->pc_builds;
+    state.solves_since   = eq->pc_lag.solves_since;
+    state.its_since      = eq->pc_lag.its_since;
+    state.refactor       = eq->pc_lag.due;
+    state.has_factor     = (PetscBool)(eq->pc_builds > 0);
+  }
   PetscCall(FNRecordWrite(f, "solver", sizeof(state), 1, &state));
   PetscCall(FNRecordWrite(f, "factor_at", sizeof(PetscReal), state.has_factor ? 3 * eq->energy->net->n_nodes : 0, eq->x_factor));
   if (eq->stability)
@@ -561,6 +609,27 @@ PetscErrorCode FNEquilibriumLoad(FNEquilibrium eq, FILE *f, const char path[])
       PetscCall(FNEnergySwapKept(eq->energy));
     } else
       PetscCall(FNCholmodRestore(eq->chol, P, &state));
+  } else {
+    if (state.has_factor) {
+      /* The preconditioner in use built again from the same matrix. */
+      KSP ksp;
+      PC  pc;
+      PetscCall(PetscArraycpy(eq->x_factor, x_factor, n));
+      PetscCall(PetscArraycpy(eq->x, x_factor, n));
+      PetscCall(FNEnergySwapKept(eq->energy));
+      PetscCall(FNEnergyConvexHessianAsIs(eq->energy, eq->x, &P));
+      PetscCall(SNESGetKSP(eq->snes, &ksp));
+      PetscCall(KSPSetOperators(ksp, H, P));
+      PetscCall(KSPSetReusePreconditioner(ksp, PETSC_FALSE));
+      PetscCall(KSPGetPC(ksp, &pc));
+      PetscCall(PCSetUp(pc));
+      PetscCall(KSPSetReusePreconditioner(ksp, PETSC_TRUE));
+      PetscCall(FNEnergySwapKept(eq->energy));
+    }
+    eq->pc_builds           = state.factorizations;
+    eq->pc_lag.solves_since = state.solves_since;
+    eq->pc_lag.its_since    = state.its_since;
+    eq->pc_lag.due          = state.refactor;
   }
   PetscCall(PetscFree(x_factor));
   PetscFunctionReturn(0);

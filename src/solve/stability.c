@@ -1,6 +1,7 @@
 /* The lowest curvature of the energy at an equilibrium: the smallest
    eigenvalue of the Hessian over the free nodes, by SLEPc's LOBPCG
-   preconditioned with the CHOLMOD factor the Newton solve already has. A
+   preconditioned with the preconditioner the Newton solve already has (its
+   CHOLMOD factor, or the PETSc preconditioner -pc_type chose). A
    negative one says the equilibrium is a saddle, and its eigenvector is the
    direction to leave it along. */
 #include "fibrilnet.h"
@@ -12,11 +13,22 @@ static PetscLogEvent event_stability = -1;
 
 struct _p_FNStability {
   EPS       eps;
-  FNCholmod chol; /* the preconditioner, or NULL (none) */
+  FNCholmod chol;      /* the preconditioner, or NULL: */
+  PC        newton_pc; /* the Newton solve's, or NULL (none) */
   Vec       guess;
   PetscBool have_guess;
   PetscInt  seed; /* of LOBPCG's random start, drawn anew for each solve */
 };
+
+static PetscErrorCode ApplyNewtonPC(PC pc, Vec b, Vec x)
+{
+  PC newton_pc;
+
+  PetscFunctionBeginUser;
+  PetscCall(PCShellGetContext(pc, &newton_pc));
+  PetscCall(PCApply(newton_pc, b, x));
+  PetscFunctionReturn(0);
+}
 
 static PetscErrorCode ApplyFactor(PC pc, Vec b, Vec x)
 {
@@ -34,7 +46,7 @@ static PetscErrorCode ApplyFactor(PC pc, Vec b, Vec x)
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode FNStabilityCreate(FNCholmod chol, FNStability *stability_out)
+PetscErrorCode FNStabilityCreate(FNCholmod chol, PC newton_pc, FNStability *stability_out)
 {
   FNStability s;
   ST          st;
@@ -51,7 +63,8 @@ PetscErrorCode FNStabilityCreate(FNCholmod chol, FNStability *stability_out)
     PetscCall(PetscLogEventRegister("FNStability", id, &event_stability));
   }
   PetscCall(PetscNew(&s));
-  s->chol = chol;
+  s->chol      = chol;
+  s->newton_pc = chol ? NULL : newton_pc;
   s->seed = 1;
   PetscCall(PetscOptionsGetInt(NULL, NULL, "-seed", &s->seed, NULL));
   PetscCall(EPSCreate(PETSC_COMM_SELF, &s->eps));
@@ -73,6 +86,13 @@ PetscErrorCode FNStabilityCreate(FNCholmod chol, FNStability *stability_out)
     PetscCall(PCShellSetName(pc, "the Newton solve's CHOLMOD factor"));
     PetscCall(PCShellSetContext(pc, chol));
     PetscCall(PCShellSetApply(pc, ApplyFactor));
+  } else if (newton_pc) {
+    /* Applied as built for the Newton solve (PCApply sets it up if no
+       solve has yet). */
+    PetscCall(PCSetType(pc, PCSHELL));
+    PetscCall(PCShellSetName(pc, "the Newton solve's preconditioner"));
+    PetscCall(PCShellSetContext(pc, newton_pc));
+    PetscCall(PCShellSetApply(pc, ApplyNewtonPC));
   } else
     PetscCall(PCSetType(pc, PCNONE));
   PetscCall(EPSSetFromOptions(s->eps));

@@ -212,9 +212,39 @@ static PetscErrorCode CheckBucklingFromStraight(PetscBool check)
   PetscFunctionReturn(0);
 }
 
+/* The lagging rule by hand: a build counted as 40 CG iterations is kept
+   while each solve costs no more than the average so far, the build
+   included (40 + 10 over 1 solve, then 60 over 2, ...), and retired by the
+   first solve above it; a failed solve retires it at once; with fixed_its
+   the fixed rule applies instead. */
+static void CheckLagRule(void)
+{
+  FNLag     lag = {.cost = 40};
+  PetscBool kept_fresh, retired_slow, retired_failed, fixed_rule;
+
+  FNLagBuilt(&lag);
+  FNLagSolveDone(&lag, 10, PETSC_FALSE); /* average (40 + 10) / 1 = 50 */
+  FNLagSolveDone(&lag, 12, PETSC_FALSE); /* (40 + 22) / 2 = 31 */
+  FNLagSolveDone(&lag, 25, PETSC_FALSE); /* (40 + 47) / 3 = 29 */
+  kept_fresh = (PetscBool)!lag.due;
+  FNLagSolveDone(&lag, 30, PETSC_FALSE); /* (40 + 77) / 4 = 29.25 < 30 */
+  retired_slow = lag.due;
+  FNLagBuilt(&lag);
+  FNLagSolveDone(&lag, 1, PETSC_TRUE);
+  retired_failed = lag.due;
+  lag.fixed_its = 20;
+  FNLagBuilt(&lag);
+  FNLagSolveDone(&lag, 20, PETSC_FALSE);
+  fixed_rule = (PetscBool)!lag.due;
+  FNLagSolveDone(&lag, 21, PETSC_FALSE);
+  fixed_rule = (PetscBool)(fixed_rule && lag.due && lag.solves_since == 2 && lag.its_since == 41);
+  CheckReport((PetscBool)(kept_fresh && retired_slow && retired_failed && fixed_rule), "lag_rule_by_hand", "kept while fresh %d, retired when slow %d, after a failure %d, fixed rule %d", (int)kept_fresh, (int)retired_slow, (int)retired_failed, (int)fixed_rule);
+}
+
 int main(int argc, char **argv)
 {
   PetscCall(SlepcInitialize(&argc, &argv, NULL, NULL));
+  CheckLagRule();
   PetscCall(CheckChains("single_chain", 1, PETSC_FALSE));
   PetscCall(CheckChains("two_parallel_fibrils", 2, PETSC_FALSE));
   PetscCall(CheckChains("chain_beside_floating_fibril", 2, PETSC_TRUE));

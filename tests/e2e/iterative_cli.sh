@@ -1,0 +1,84 @@
+#!/usr/bin/env bash
+# The ramp with a PETSc preconditioner instead of the CHOLMOD factor
+# (petsc-options/solver-iterative.opts), end to end, on a 40-fibril network
+# of 1320 unknowns (LOBPCG, not the dense eigensolver, checks stability):
+# without breaking its curve is the CHOLMOD run's to 1e-6 and its lowest
+# curvatures agree; the preconditioner is rebuilt far less often than Newton
+# iterates (the lagging rule); the closing line reports the peak memory; to
+# failure, a run killed after 15 rows and resumed gives the uninterrupted
+# run's files byte for byte; a negative -ramp_pc_cost is refused.
+# Output: "ok NAME" / "not ok NAME: why".
+set -u
+cd "$(dirname "$0")/../.." || exit 2
+command -v python3 > /dev/null || { echo "iterative_cli.sh: python3 not found" >&2; exit 2; }
+bin=${FIBRILNET:-bin/fibrilnet}
+tmp=$(mktemp -d) || exit 2
+pid=""
+trap '[ -n "$pid" ] && kill -9 $pid 2> /dev/null; rm -rf "$tmp"' EXIT
+net="-fibrils 40 -nodes_per_fibril 11 -box 1.2,2.4,1.2 -grip_width 0.3"
+iterative="-options_file petsc-options/solver-iterative.opts"
+
+# shellcheck disable=SC2086
+"$bin" ramp $net -strain_max 0.04 -out "$tmp/direct" > "$tmp/direct.log" 2>&1
+# shellcheck disable=SC2086
+"$bin" ramp $net $iterative -strain_max 0.04 -out "$tmp/iterative" > "$tmp/iterative.log" 2>&1
+TMP="$tmp" python3 - <<'PY'
+import csv, os, re
+TMP = os.environ["TMP"]
+def check(name, ok, why):
+    print("ok " + name if ok else "not ok %s: %s" % (name, why))
+def rows(run):
+    try:
+        return list(csv.DictReader(open(os.path.join(TMP, run, "curve.csv"))))
+    except OSError as e:
+        return []
+direct, iterative = rows("direct"), rows("iterative")
+log = open(os.path.join(TMP, "iterative.log")).read()
+if len(direct) < 5 or len(direct) != len(iterative):
+    check("iterative_ramp_runs", False, "%d rows against %d: %s" % (len(iterative), len(direct), log[-300:]))
+else:
+    check("iterative_ramp_runs", True, "")
+    scale = max(abs(float(r["stress"])) for r in direct)
+    worst = max(abs(float(a["stress"]) - float(b["stress"])) for a, b in zip(direct, iterative)) / scale
+    check("iterative_curve_is_the_direct_one", worst < 1e-6, "stresses differ by %.3g of the largest" % worst)
+    pairs = [(float(a["lowest_curvature"]), float(b["lowest_curvature"])) for a, b in zip(direct, iterative) if a["lowest_curvature"] and b["lowest_curvature"]]
+    off = [abs(a - b) / max(abs(a), 1e-9) for a, b in pairs]
+    check("iterative_lowest_curvature_agrees", len(pairs) >= 4 and max(off) < 1e-3, "%d pairs, worst relative difference %s" % (len(pairs), max(off) if off else "-"))
+    newton = sum(int(r["newton_its"]) for r in iterative)
+    builds = int(iterative[-1]["factorizations"])
+    check("iterative_preconditioner_lagged", 1 <= builds < newton / 2, "%d builds for %d Newton iterations" % (builds, newton))
+m = re.search(r"ramp completed: .*; peak memory ([0-9.e+-]+) GB", log)
+check("iterative_reports_peak_memory", m is not None and float(m.group(1)) > 0, log[-200:])
+PY
+
+# To failure, killed after 15 rows and resumed: the same files.
+run="ramp $net $iterative -strain_max 0.4 -strain_step 0.04 -break_link_strain 0.1 -break_disorder uniform -failure_stress_fraction 0.7 -checkpoint_interval 0"
+# shellcheck disable=SC2086
+"$bin" $run -out "$tmp/full" > "$tmp/full.log" 2>&1
+# shellcheck disable=SC2086
+"$bin" $run -out "$tmp/killed" > "$tmp/killed.log" 2>&1 &
+pid=$!
+for _ in $(seq 3000); do
+  [ "$({ wc -l < "$tmp/killed/curve.csv"; } 2> /dev/null || echo 0)" -gt 15 ] && break
+  kill -0 $pid 2> /dev/null || break
+  sleep 0.01
+done
+kill -9 $pid 2> /dev/null
+wait $pid 2> /dev/null
+pid=""
+"$bin" ramp -resume "$tmp/killed" > "$tmp/resumed.log" 2>&1
+column=$(head -1 "$tmp/full/curve.csv" | tr , '\n' | grep -n '^seconds$' | cut -d: -f1)
+why=""
+grep -q "the sample failed" "$tmp/full.log" || why=" the uninterrupted run did not fail: $(tail -c 200 "$tmp/full.log")"
+cmp -s <(cut -d, -f"$column" --complement "$tmp/full/curve.csv") <(cut -d, -f"$column" --complement "$tmp/killed/curve.csv") || why="$why curve.csv"
+for f in breaks.csv avalanches.csv fracture.csv broken.vtk; do cmp -s "$tmp/full/$f" "$tmp/killed/$f" || why="$why $f"; done
+if [ -z "$why" ]; then echo "ok iterative_resume_same_files"; else echo "not ok iterative_resume_same_files: differs in$why"; fi
+
+# shellcheck disable=SC2086
+if "$bin" ramp $net $iterative -ramp_pc_cost -1 -out "$tmp/bad" > "$tmp/bad.log" 2>&1; then
+  echo "not ok iterative_bad_pc_cost_refused: accepted"
+elif grep -q -e "-ramp_pc_cost -1.*expected a number >= 0" "$tmp/bad.log"; then
+  echo "ok iterative_bad_pc_cost_refused"
+else
+  echo "not ok iterative_bad_pc_cost_refused: $(head -c 300 "$tmp/bad.log")"
+fi
