@@ -231,6 +231,22 @@ int main(int argc, char **argv)
     t_solve[k] = MPI_Wtime() - t0;
     PetscCall(KSPGetIterationNumber(ksp, &its[k]));
     PetscCall(KSPGetConvergedReason(ksp, &reason));
+    if (reason == KSP_DIVERGED_PC_FAILED) {
+      /* MUMPS says why: INFOG(1) < 0 an error, INFOG(17) the memory (MB)
+         the factorisation would need in all. */
+      MatSolverType solver = NULL;
+      PetscInt      infog1 = 0, infog2 = 0, infog17 = 0;
+      Mat           F;
+      PetscBool     factored;
+      PetscCall(PetscObjectTypeCompareAny((PetscObject)pc, &factored, PCCHOLESKY, PCLU, ""));
+      if (factored) PetscCall(PCFactorGetMatSolverType(pc, &solver));
+      PetscCheck(solver && !strcmp(solver, MATSOLVERMUMPS), PETSC_COMM_SELF, PETSC_ERR_LIB, "the preconditioner's set-up failed");
+      PetscCall(PCFactorGetMatrix(pc, &F));
+      PetscCall(MatMumpsGetInfog(F, 1, &infog1));
+      PetscCall(MatMumpsGetInfog(F, 2, &infog2));
+      PetscCall(MatMumpsGetInfog(F, 17, &infog17));
+      SETERRQ(PETSC_COMM_SELF, PETSC_ERR_LIB, "the preconditioner's set-up failed: MUMPS INFOG(1) %" PetscInt_FMT ", INFOG(2) %" PetscInt_FMT ", estimated memory %" PetscInt_FMT " MB", infog1, infog2, infog17);
+    }
     if (reason < 0) its[k] = -its[k]; /* did not converge: negative */
   }
   PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%-28s %9" PetscInt_FMT " %9.2f %7" PetscInt_FMT " %8.2f %7" PetscInt_FMT " %8.2f %8.2f\n", label[0] ? label : type, n, t_setup, its[0], t_solve[0], its[1], t_solve[1], PeakMemoryGB()));

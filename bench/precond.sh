@@ -54,7 +54,7 @@ for c in "${candidates[@]}"; do
     echo "$line $(awk -v t="$t" -v b="$base" 'BEGIN {printf "%8.2f", t / b}')"
   else
     status=$?
-    if [ $status -ge 128 ]; then why="killed after $timeout s"; else why=$(grep -v -e "----" -e "^\[0\]PETSC ERROR: See " "$tmp/err" | grep -m1 -E "PETSC ERROR|fibrilnet" | sed 's/^\[0\]PETSC ERROR: //' | cut -c1-160); fi
+    if [ $status -ge 128 ]; then why="killed after $timeout s"; else why=$(grep -m1 -E "set-up failed|would need|fibrilnet:" "$tmp/err" | sed 's/^\[0\]PETSC ERROR: //' | cut -c1-160); fi
     printf "%-28s %s\n" "$label" "failed: $why"
   fi
 done
