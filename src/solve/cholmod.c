@@ -30,13 +30,13 @@ struct _p_FNCholmod {
   cholmod_dense   *x, *y, *e; /* solve workspace */
   Mat              analysed;  /* the matrix whose pattern was analysed */
   PetscObjectState nonzero_state;
-  PetscReal        shift;    /* β of the current factor, relative to the mean diagonal */
+  PetscReal        shift; /* β of the current factor, relative to the mean diagonal */
   PetscInt         factorizations;
   PetscReal        seconds;
-  FNLag     lag;            /* when to refactor; its cost: a factorisation in CG iterations */
-  PetscReal shift_min;      /* smallest shift, relative to the mean diagonal */
-  PetscReal max_memory;     /* GB the factor may take (-cholmod_max_memory) */
-  PetscInt  factor_threads; /* BLAS threads during a factorisation */
+  FNLag            lag;            /* when to refactor; its cost: a factorisation in CG iterations */
+  PetscReal        shift_min;      /* smallest shift, relative to the mean diagonal */
+  PetscReal        max_memory;     /* GB the factor may take (-cholmod_max_memory) */
+  PetscInt         factor_threads; /* BLAS threads during a factorisation */
 };
 
 /* The symmetric SeqAIJ matrix as CHOLMOD's CSC (the same arrays: CSR of a
@@ -190,7 +190,7 @@ static PetscErrorCode Analyse(FNCholmod chol, Mat A)
   chol->lag.cost = 0.68 * chol->common.fl / (25 * PetscMax(chol->common.lnz, 1));
   if (chol->single_solve) chol->lag.cost /= 0.5;
   chol->lag.cost = PetscMax(chol->lag.cost, 60);
-  chol->analysed    = A;
+  chol->analysed = A;
   PetscCall(MatGetNonzeroState(A, &chol->nonzero_state));
   PetscFunctionReturn(0);
 }
@@ -409,7 +409,8 @@ PetscErrorCode FNCholmodSolveDone(FNCholmod chol, PetscInt its, PetscBool failed
   PetscFunctionBeginUser;
   FNLagSolveDone(&chol->lag, its, failed);
   if (chol->lag.due)
-    PetscCall(PetscInfo(NULL, "CHOLMOD factor %" PetscInt_FMT " (cost %.0f CG iterations) retired after %" PetscInt_FMT " solves, %" PetscInt_FMT " iterations\n", chol->factorizations, (double)chol->lag.cost, chol->lag.solves_since, chol->lag.its_since));
+    PetscCall(
+        PetscInfo(NULL, "CHOLMOD factor %" PetscInt_FMT " (cost %.0f CG iterations) retired after %" PetscInt_FMT " solves, %" PetscInt_FMT " iterations\n", chol->factorizations, (double)chol->lag.cost, chol->lag.solves_since, chol->lag.its_since));
   PetscFunctionReturn(0);
 }
 
@@ -449,7 +450,7 @@ PetscErrorCode FNCholmodRestore(FNCholmod chol, Mat P, const FNCholmodState *sta
     PetscCall(Analyse(chol, P));
     PetscCall(Factor(chol, P, PETSC_TRUE));
   }
-  chol->factorizations = state->factorizations;
+  chol->factorizations   = state->factorizations;
   chol->lag.solves_since = state->solves_since;
   chol->lag.its_since    = state->its_since;
   chol->lag.due          = state->refactor;

@@ -17,7 +17,7 @@ struct _p_FNEquilibrium {
   PetscReal  *x;        /* full positions, shared with the owner */
   PetscReal  *gradient; /* all nodes */
   SNES        snes;
-  FNCholmod   chol; /* NULL when the user chose another -pc_type: */
+  FNCholmod   chol;      /* NULL when the user chose another -pc_type: */
   FNLag       pc_lag;    /* when that PETSc preconditioner is rebuilt */
   PetscInt    pc_builds; /* and how many times it was */
   FNRelax     relax;
@@ -205,7 +205,8 @@ static PetscErrorCode ReadOptions(FNEquilibrium eq, PetscReal default_rtol)
   eq->atol = 1e-11;
   PetscCall(PetscOptionsReal("-ramp_atol", "Converged when |g| <= ramp_atol (uN), whatever g0", NULL, eq->atol, &eq->atol, NULL));
   eq->refactor_its = 0;
-  PetscCall(PetscOptionsInt("-ramp_refactor_its", "Refactor the CHOLMOD preconditioner (rebuild another -pc_type) when CG needed more iterations than this (0: when a solve costs more than the average solve since the last factorisation, the factorisation included)", NULL,
+  PetscCall(PetscOptionsInt("-ramp_refactor_its",
+                            "Refactor the CHOLMOD preconditioner (rebuild another -pc_type) when CG needed more iterations than this (0: when a solve costs more than the average solve since the last factorisation, the factorisation included)", NULL,
                             eq->refactor_its, &eq->refactor_its, NULL));
   eq->pc_lag.cost = 40;
   PetscCall(PetscOptionsReal("-ramp_pc_cost", "What building a -pc_type other than the CHOLMOD factor costs, in CG iterations, for the lagging rule", NULL, eq->pc_lag.cost, &eq->pc_lag.cost, NULL));

@@ -65,7 +65,7 @@ PetscErrorCode FNStabilityCreate(FNCholmod chol, PC newton_pc, FNStability *stab
   PetscCall(PetscNew(&s));
   s->chol      = chol;
   s->newton_pc = chol ? NULL : newton_pc;
-  s->seed = 1;
+  s->seed      = 1;
   PetscCall(PetscOptionsGetInt(NULL, NULL, "-seed", &s->seed, NULL));
   PetscCall(EPSCreate(PETSC_COMM_SELF, &s->eps));
   PetscCall(EPSSetOptionsPrefix(s->eps, "stability_"));

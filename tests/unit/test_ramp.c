@@ -232,13 +232,14 @@ static void CheckLagRule(void)
   FNLagBuilt(&lag);
   FNLagSolveDone(&lag, 1, PETSC_TRUE);
   retired_failed = lag.due;
-  lag.fixed_its = 20;
+  lag.fixed_its  = 20;
   FNLagBuilt(&lag);
   FNLagSolveDone(&lag, 20, PETSC_FALSE);
   fixed_rule = (PetscBool)!lag.due;
   FNLagSolveDone(&lag, 21, PETSC_FALSE);
   fixed_rule = (PetscBool)(fixed_rule && lag.due && lag.solves_since == 2 && lag.its_since == 41);
-  CheckReport((PetscBool)(kept_fresh && retired_slow && retired_failed && fixed_rule), "lag_rule_by_hand", "kept while fresh %d, retired when slow %d, after a failure %d, fixed rule %d", (int)kept_fresh, (int)retired_slow, (int)retired_failed, (int)fixed_rule);
+  CheckReport((PetscBool)(kept_fresh && retired_slow && retired_failed && fixed_rule), "lag_rule_by_hand", "kept while fresh %d, retired when slow %d, after a failure %d, fixed rule %d", (int)kept_fresh, (int)retired_slow, (int)retired_failed,
+              (int)fixed_rule);
 }
 
 int main(int argc, char **argv)
