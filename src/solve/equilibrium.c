@@ -597,41 +597,37 @@ PetscErrorCode FNEquilibriumLoad(FNEquilibrium eq, FILE *f, const char path[])
       PetscCall(PetscFPrintf(PETSC_COMM_WORLD, PETSC_STDERR,
                              "fibrilnet: warning: the run factored with %" PetscInt_FMT " BLAS threads, this one with %" PetscInt_FMT " (-cholmod_factor_threads): it goes on equal to the uninterrupted run only within the solver's tolerance\n",
                              state.factor_threads, current.factor_threads));
+  }
+  if (state.has_factor) {
+    /* The preconditioner in use again (the factor or a PETSc one): its
+       matrix assembled at the positions it was built at, from the elements
+       it was built from (kept by the energy), built from it again, then the
+       elements of now back in place. */
+    for (PetscInt i = 0; i < n; i++) PetscCheck(!PetscIsInfOrNanReal(x_factor[i]), PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s: section \"factor_at\" holds %g at entry %" PetscInt_FMT, path, (double)x_factor[i], i);
+    PetscCall(PetscArraycpy(eq->x_factor, x_factor, n));
+    PetscCall(PetscArraycpy(eq->x, x_factor, n));
+    PetscCall(FNEnergySwapKept(eq->energy));
+    PetscCall(FNEnergyConvexHessianAsIs(eq->energy, eq->x, &P));
+  }
+  if (eq->chol)
+    PetscCall(FNCholmodRestore(eq->chol, P, &state));
+  else {
     if (state.has_factor) {
-      /* The factor in use again: its matrix assembled at the positions it
-         was computed at, from the elements it was computed from (kept by
-         the energy), then the elements of now back in place. */
-      for (PetscInt i = 0; i < n; i++) PetscCheck(!PetscIsInfOrNanReal(x_factor[i]), PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s: section \"factor_at\" holds %g at entry %" PetscInt_FMT, path, (double)x_factor[i], i);
-      PetscCall(PetscArraycpy(eq->x_factor, x_factor, n));
-      PetscCall(PetscArraycpy(eq->x, x_factor, n));
-      PetscCall(FNEnergySwapKept(eq->energy));
-      PetscCall(FNEnergyConvexHessianAsIs(eq->energy, eq->x, &P));
-      PetscCall(FNCholmodRestore(eq->chol, P, &state));
-      PetscCall(FNEnergySwapKept(eq->energy));
-    } else
-      PetscCall(FNCholmodRestore(eq->chol, P, &state));
-  } else {
-    if (state.has_factor) {
-      /* The preconditioner in use built again from the same matrix. */
       KSP ksp;
       PC  pc;
-      PetscCall(PetscArraycpy(eq->x_factor, x_factor, n));
-      PetscCall(PetscArraycpy(eq->x, x_factor, n));
-      PetscCall(FNEnergySwapKept(eq->energy));
-      PetscCall(FNEnergyConvexHessianAsIs(eq->energy, eq->x, &P));
       PetscCall(SNESGetKSP(eq->snes, &ksp));
       PetscCall(KSPSetOperators(ksp, H, P));
       PetscCall(KSPSetReusePreconditioner(ksp, PETSC_FALSE));
       PetscCall(KSPGetPC(ksp, &pc));
       PetscCall(PCSetUp(pc));
       PetscCall(KSPSetReusePreconditioner(ksp, PETSC_TRUE));
-      PetscCall(FNEnergySwapKept(eq->energy));
     }
     eq->pc_builds           = state.factorizations;
     eq->pc_lag.solves_since = state.solves_since;
     eq->pc_lag.its_since    = state.its_since;
     eq->pc_lag.due          = state.refactor;
   }
+  if (state.has_factor) PetscCall(FNEnergySwapKept(eq->energy));
   PetscCall(PetscFree(x_factor));
   PetscFunctionReturn(0);
 }
