@@ -8,8 +8,11 @@
 # stability check). With BASELINE=path/to/another/fibrilnet the same network
 # is ramped by that build too, after this one (each alone on the machine: a
 # factorisation uses both cores), with the ratios of the totals and the
-# largest stress difference between the two curves.
-# Usage: [BASELINE=old/fibrilnet] [OUT=DIR] bench/ramp.sh [fibrilnet options]
+# largest stress difference between the two curves. RANKS=N runs this build's
+# ramp on N MPI ranks (one network across them), BASELINE_RANKS the
+# baseline's (default 1): BASELINE=bin/fibrilnet RANKS=2 compares 2 ranks
+# with 1 on the same build.
+# Usage: [BASELINE=old/fibrilnet] [RANKS=N] [BASELINE_RANKS=N] [OUT=DIR] bench/ramp.sh [fibrilnet options]
 set -eu
 cd "$(dirname "$0")/.."
 make -s bin/fibrilnet
@@ -18,9 +21,11 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 "$bin" generate -options_file petsc-options/paper-1500.opts "$@" -net_out "$tmp/net.txt" > /dev/null
 
-# ramp NAME BINARY: the ramp into $tmp/NAME (curve.csv and the -log_view output in log).
+# ramp NAME BINARY RANKS: the ramp into $tmp/NAME (curve.csv and the -log_view output in log).
 ramp() {
-  "$2" ramp -net "$tmp/net.txt" -out "$tmp/$1" -fracture false -strain_max 0.1 -strain_step 0.005 -strain_step_max 0.005 -log_view "${@:3}" > "$tmp/$1.log" 2>&1 || true
+  local launch=()
+  [ "$3" -gt 1 ] && launch=(env OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun -n "$3")
+  "${launch[@]}" "$2" ramp -net "$tmp/net.txt" -out "$tmp/$1" -fracture false -strain_max 0.1 -strain_step 0.005 -strain_step_max 0.005 -log_view "${@:4}" > "$tmp/$1.log" 2>&1 || true
 }
 
 # table NAME: one row per increment, columns of curve.csv found by name.
@@ -33,7 +38,7 @@ table() {
     { f = $c["factorizations"]; t = $c["seconds"]; newton += $c["newton_its"]; cg += $c["linear_its"] }
     END { printf "%8s %10s %7d %6d %8d %9.1f\n", "total", "", newton, cg, f, t }' "$tmp/$1/curve.csv"
   echo "where the time went (-log_view, seconds, calls):"
-  grep -E "^(SNESSolve|KSPSolve|FNCholFactor|FNCholAnalyse|FNCholSolve|FNHessian|FNHessianConvex|FNHessianPattern|FNEnergy|FNRelax|FNStability|MatMult) " "$tmp/$1.log" | awk '{printf "  %-17s %9s %7s\n", $1, $4, $2}'
+  grep -E "^(SNESSolve|KSPSolve|FNCholFactor|FNCholAnalyse|FNCholSolve|FNHessian|FNHessianConvex|FNHessianPattern|FNEnergy|FNRelax|FNStability|MatMult|PCSetUp|PCApply|FNDistCopy|MatCholFctrNum|MatSolve) " "$tmp/$1.log" | awk '{printf "  %-17s %9s %7s\n", $1, $4, $2}'
   tail -n 3 "$tmp/$1.log" | grep -E "ramp (completed|stopped)" || grep "fibrilnet:" "$tmp/$1.log" || true
 }
 
@@ -42,10 +47,10 @@ totals() {
   awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next } { n += $c["newton_its"]; g += $c["linear_its"]; f = $c["factorizations"]; t = $c["seconds"] } END { print n, g, f, t }' "$tmp/$1/curve.csv"
 }
 
-ramp this "$bin" "$@"
+ramp this "$bin" "${RANKS:-1}" "$@"
 table this
 if [ -n "${BASELINE:-}" ]; then
-  ramp baseline "$BASELINE" "$@"
+  ramp baseline "$BASELINE" "${BASELINE_RANKS:-1}" "$@"
   table baseline
   read -r n1 g1 f1 t1 < <(totals this)
   read -r n0 g0 f0 t0 < <(totals baseline)

@@ -64,6 +64,18 @@ PetscErrorCode FNCholmodGetState(FNCholmod chol, FNCholmodState *state);
    ordering and thread count). */
 PetscErrorCode FNCholmodRestore(FNCholmod chol, Mat P, const FNCholmodState *state);
 
+/* The preconditioner of the Hessian's convex part over the ranks of comm
+   (solve/distributed.c), for a network every rank holds whole and solves
+   alike: pc (serial, each rank's) becomes a shell that copies its matrix's
+   rows to a MATMPIAIJ split by METIS over the ranks and applies a PETSc
+   parallel preconditioner of it (-pc_type; default block Jacobi over the
+   ranks, a CHOLMOD factor of each block), the result coming back whole to
+   every rank. Set up and applied collectively. */
+typedef struct _p_FNDistributedPC *FNDistributedPC;
+PetscErrorCode                     FNDistributedPCCreate(FNEnergy energy, MPI_Comm comm, PC pc, FNDistributedPC *dist);
+/* The parallel preconditioner itself (for its options and statistics). */
+PetscErrorCode FNDistributedPCGetInner(FNDistributedPC dist, PC *inner);
+
 /* Local relaxation (nonlinear elimination): the energy minimised over a
    region of free nodes while every other node is held. */
 typedef struct _p_FNRelax *FNRelax;

@@ -12,6 +12,7 @@ typedef enum { FN_GRIP_FREE = 0, FN_GRIP_FIXED = 1, FN_GRIP_MOVING = 2 } FNGrip;
 #define FN_LINK_SPRINGS 4
 
 typedef struct {
+  MPI_Comm   comm;     /* the ranks that solve it together, each holding it whole (PETSC_COMM_SELF unless FNNetworkFromOptions() was given another) */
   FNMaterial material; /* read from options by FNNetworkCreate */
   PetscReal  box[3];   /* Lx, Ly, Lz; loading along y */
   PetscInt   n_nodes;

@@ -13,6 +13,10 @@ PetscErrorCode FNFileWrite(const char path[], FNFileWriter writer, const void *c
 /* The first half of FNFileWrite, for a group of files renamed together:
    writes path (a temporary name) and removes it again if anything fails. */
 PetscErrorCode FNFileWriteTemporary(const char path[], FNFileWriter writer, const void *ctx);
+/* Whether this process writes files (FNFileWrite and FNFileWriteTemporary
+   do nothing when not): of the ranks that run one network together, the
+   first writes and the others, which compute the same, do not. */
+void FNFileSetWriting(PetscBool writing);
 /* mkdir -p: creates dir (an -out option's value) and any missing parents. */
 PetscErrorCode FNMakeDirectory(const char dir[]);
 /* The number of comma-separated values option name holds (0 when it is not

@@ -268,7 +268,12 @@ static PetscErrorCode ResumePoint(FNRamp ramp, void *ctx, PetscBool *stop)
   const PetscLogDouble now = MPI_Wtime();
 
   PetscFunctionBeginUser;
-  *stop = (PetscBool)(stop_signal != 0);
+  /* The ranks of one network stop together, whichever saw the signal. */
+  {
+    int signalled = stop_signal != 0, any;
+    PetscCallMPI(MPI_Allreduce(&signalled, &any, 1, MPI_INT, MPI_MAX, out->net->comm));
+    *stop = (PetscBool)any;
+  }
   if (*stop || (out->checkpoint_interval >= 0 && now - out->last_checkpoint >= out->checkpoint_interval)) {
     CheckpointContext c = {out, ramp};
     char              path[PETSC_MAX_PATH_LEN];
@@ -403,13 +408,14 @@ static PetscErrorCode WriteRunOptions(FILE *f, const void *ctx)
   PetscViewer viewer;
   char        build[512];
   PetscInt    factor_threads = FN_CHOLMOD_FACTOR_THREADS;
+  PetscMPIInt ranks;
 
   PetscFunctionBeginUser;
-  (void)ctx;
   PetscCall(FNBuildDescribe(build, sizeof(build)));
   PetscCall(PetscOptionsGetInt(NULL, NULL, "-cholmod_factor_threads", &factor_threads, NULL));
+  PetscCallMPI(MPI_Comm_size(((const FNNetwork_s *)ctx)->comm, &ranks));
   fprintf(f, "# build: %s\n", build);
-  fprintf(f, "# BLAS threads: 1, and %" PetscInt_FMT " in CHOLMOD's factorisations (-cholmod_factor_threads); this build with these options and threads gives the same files bit for bit\n", factor_threads);
+  fprintf(f, "# ranks: %d; BLAS threads: 1, and %" PetscInt_FMT " in CHOLMOD's factorisations (-cholmod_factor_threads); this build with these options, ranks and threads gives the same files bit for bit\n", (int)ranks, factor_threads);
   PetscCall(PetscViewerASCIIOpenWithFILE(PETSC_COMM_SELF, f, &viewer));
   PetscCall(PetscOptionsView(NULL, viewer));
   PetscCall(PetscViewerDestroy(&viewer));
@@ -493,6 +499,11 @@ PetscErrorCode FNCommandRamp(void)
   PetscCheck(!PetscIsNanReal(out.checkpoint_interval), PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-checkpoint_interval: expected a number of seconds");
   PetscCall(FNMakeDirectory(out.dir));
   PetscCall(FNNetworkFromOptions(PETSC_COMM_WORLD, &net));
+  {
+    PetscMPIInt rank;
+    PetscCallMPI(MPI_Comm_rank(net->comm, &rank));
+    FNFileSetWriting((PetscBool)(rank == 0)); /* every rank computes the same */
+  }
   out.net     = net;
   out.net_out = net_out[0] ? net_out : NULL;
   if (out.snapshot_snaps) PetscCall(PetscMalloc1(3 * net->n_nodes, &out.x_previous));
@@ -512,7 +523,7 @@ PetscErrorCode FNCommandRamp(void)
   } else {
     if (resuming) PetscCall(LoadCheckpoint(&out, ramp, resume));
     PetscCall(PetscSNPrintf(path, sizeof(path), "%s/options.txt", out.dir));
-    PetscCall(FNFileWrite(path, WriteRunOptions, NULL));
+    PetscCall(FNFileWrite(path, WriteRunOptions, net));
     PetscCall(FNRampSetResumePoint(ramp, ResumePoint, &out));
     out.last_checkpoint = MPI_Wtime();
     stop_signal         = 0;
@@ -550,10 +561,17 @@ PetscErrorCode FNCommandRamp(void)
   if (completed) {
     FNRampSummary s;
     struct rusage usage;
+    double        peak, total;
+    PetscMPIInt   ranks;
+    char          over[32] = "";
     PetscCall(FNRampGetSummary(ramp, &s));
     getrusage(RUSAGE_SELF, &usage); /* ru_maxrss: kB on Linux */
-    PetscCall(PetscPrintf(PETSC_COMM_WORLD, "ramp completed: %s; %" PetscInt_FMT " equilibria in %s/curve.csv; %" PetscInt_FMT " snaps released %.6g pJ; peak memory %.3g GB\n", message, out.n_rows, out.dir, s.snaps, (double)s.released_energy,
-                          (double)usage.ru_maxrss / (1024.0 * 1024.0)));
+    peak = (double)usage.ru_maxrss / (1024.0 * 1024.0);
+    PetscCallMPI(MPI_Allreduce(&peak, &total, 1, MPI_DOUBLE, MPI_SUM, net->comm));
+    PetscCallMPI(MPI_Comm_size(net->comm, &ranks));
+    if (ranks > 1) PetscCall(PetscSNPrintf(over, sizeof(over), " over %d ranks", (int)ranks));
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD, "ramp completed: %s; %" PetscInt_FMT " equilibria in %s/curve.csv; %" PetscInt_FMT " snaps released %.6g pJ; peak memory %.3g GB%s\n", message, out.n_rows, out.dir, s.snaps, (double)s.released_energy,
+                          total, over));
   }
   /* The message is the ramp's own (freed with it), the error comes after. */
   PetscCall(PetscStrncpy(why, message, sizeof(why)));

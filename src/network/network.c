@@ -6,7 +6,8 @@ PetscErrorCode FNNetworkCreate(FNNetwork *net)
 
   PetscFunctionBeginUser;
   PetscCall(PetscNew(net));
-  ierr = FNMaterialFromOptions(&(*net)->material);
+  (*net)->comm = PETSC_COMM_SELF;
+  ierr         = FNMaterialFromOptions(&(*net)->material);
   if (ierr) PetscCall(PetscFree(*net));
   PetscCall(ierr);
   PetscFunctionReturn(0);
@@ -272,5 +273,6 @@ PetscErrorCode FNNetworkFromOptions(MPI_Comm comm, FNNetwork *net)
     PetscCall(FNNetworkRead(comm, path, net));
   else
     PetscCall(FNNetworkGenerate(comm, net));
+  (*net)->comm = comm;
   PetscFunctionReturn(0);
 }

@@ -4,7 +4,8 @@
    by CG preconditioned with a lagged CHOLMOD factor (solve/cholmod.c) of the
    Hessian's element-wise convex part, which stays positive definite where
    the Hessian is not, or with a PETSc preconditioner of it (-pc_type, for
-   networks whose factor does not fit) lagged by the same rule (solve/lag.c);
+   networks whose factor does not fit) lagged by the same rule (solve/lag.c),
+   or, on a network that spans ranks, a parallel one (solve/distributed.c);
    the line search "fibrilnet" (solve/linesearch.c)
    relaxes the few nodes a step leaves its quadratic model with. A state
    converged to -ramp_rtol is then checked to be a minimum: the lowest
@@ -108,6 +109,9 @@ static PetscErrorCode FormHessian(SNES snes, Vec u, Mat J, Mat P, void *ctx)
     KSP ksp;
     PetscCall(SNESGetKSP(eq->snes, &ksp));
     PetscCall(KSPSetReusePreconditioner(ksp, (PetscBool)!build));
+    /* SNES sets the KSP's reuse flag after this callback from its lag:
+       -2 rebuilds once, -1 reuses. */
+    PetscCall(SNESSetLagPreconditioner(eq->snes, build ? -2 : -1));
     if (build) {
       eq->pc_builds++;
       FNLagBuilt(&eq->pc_lag);
@@ -232,10 +236,11 @@ PetscErrorCode FNEquilibriumCreate(FNEnergy energy, PetscReal *x, PetscReal defa
   FNEquilibrium  eq;
   SNESLineSearch ls;
   KSP            ksp;
-  PC             pc;
+  PC             pc, built = NULL; /* the PETSc preconditioner the lagging rule rebuilds, if any */
   Mat            H, H_convex;
   Vec            r;
   PCType         type;
+  PetscMPIInt    ranks;
   PetscReal      box_size;
 
   PetscFunctionBeginUser;
@@ -272,20 +277,30 @@ PetscErrorCode FNEquilibriumCreate(FNEnergy energy, PetscReal *x, PetscReal defa
   PetscCall(KSPGetPC(ksp, &pc));
   PetscCall(FNCholmodCreate(pc, &eq->chol));
   PetscCall(SNESSetFromOptions(eq->snes));
-  /* -pc_type replaced the CHOLMOD shell (and freed it). */
+  /* -pc_type replaced the CHOLMOD shell (and freed it); on a network that
+     spans ranks a parallel preconditioner replaces either. */
   PetscCall(PCGetType(pc, &type));
-  if (strcmp(type, PCSHELL)) {
-    PetscBool is_gamg, given;
+  PetscCallMPI(MPI_Comm_size(energy->net->comm, &ranks));
+  if (ranks > 1) {
+    FNDistributedPC dist;
     eq->chol = NULL;
+    PetscCall(FNDistributedPCCreate(energy, energy->net->comm, pc, &dist));
+    PetscCall(FNDistributedPCGetInner(dist, &built));
+  } else if (strcmp(type, PCSHELL)) {
+    eq->chol = NULL;
+    built    = pc;
+  } else
+    PetscCall(FNCholmodSetRefactorIterations(eq->chol, eq->refactor_its));
+  if (built) {
+    PetscBool is_gamg, given;
     /* GAMG reuses its first interpolation in every rebuild by default, so a
        rebuilt preconditioner would depend on the run's history and a
        resumed run, whose first build is another, would leave the
        uninterrupted one's path. */
-    PetscCall(PetscObjectTypeCompare((PetscObject)pc, PCGAMG, &is_gamg));
+    PetscCall(PetscObjectTypeCompare((PetscObject)built, PCGAMG, &is_gamg));
     PetscCall(PetscOptionsHasName(NULL, NULL, "-pc_gamg_reuse_interpolation", &given));
-    if (is_gamg && !given) PetscCall(PCGAMGSetReuseInterpolation(pc, PETSC_FALSE));
-  } else
-    PetscCall(FNCholmodSetRefactorIterations(eq->chol, eq->refactor_its));
+    if (is_gamg && !given) PetscCall(PCGAMGSetReuseInterpolation(built, PETSC_FALSE));
+  }
   box_size = PetscMax(energy->net->box[0], PetscMax(energy->net->box[1], energy->net->box[2]));
   PetscCall(FNRelaxCreate(energy, x, &eq->relax));
   PetscCall(SNESGetLineSearch(eq->snes, &ls));

@@ -3,6 +3,13 @@
 #include <sys/stat.h>
 #include <sys/types.h>
 
+static PetscBool writing = PETSC_TRUE;
+
+void FNFileSetWriting(PetscBool on)
+{
+  writing = on;
+}
+
 PetscErrorCode FNFileWriteTemporary(const char path[], FNFileWriter writer, const void *ctx)
 {
   FILE          *f;
@@ -10,6 +17,7 @@ PetscErrorCode FNFileWriteTemporary(const char path[], FNFileWriter writer, cons
   int            failed, error = 0;
 
   PetscFunctionBeginUser;
+  if (!writing) PetscFunctionReturn(0);
   f = fopen(path, "w");
   PetscCheck(f, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "Cannot open %s for writing: %s", path, strerror(errno));
   /* The writer's error is passed on only after the file is closed and removed. */
@@ -31,6 +39,7 @@ PetscErrorCode FNFileWrite(const char path[], FNFileWriter writer, const void *c
   char tmp[PETSC_MAX_PATH_LEN];
 
   PetscFunctionBeginUser;
+  if (!writing) PetscFunctionReturn(0);
   PetscCall(PetscSNPrintf(tmp, sizeof(tmp), "%s.tmp", path));
   PetscCall(FNFileWriteTemporary(tmp, writer, ctx));
   if (rename(tmp, path)) {

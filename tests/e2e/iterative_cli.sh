@@ -4,9 +4,10 @@
 # of 1320 unknowns (LOBPCG, not the dense eigensolver, checks stability):
 # without breaking its curve is the CHOLMOD run's to 1e-6 and its lowest
 # curvatures agree; the preconditioner is rebuilt far less often than Newton
-# iterates (the lagging rule); the closing line reports the peak memory; to
-# failure, a run killed after 15 rows and resumed gives the uninterrupted
-# run's files byte for byte; a negative -ramp_pc_cost is refused.
+# iterates (the lagging rule; GAMG's own count of its set-ups says the
+# same); the closing line reports the peak memory; to failure, a run
+# killed after 15 rows and resumed gives the uninterrupted run's files byte
+# for byte; a negative -ramp_pc_cost is refused.
 # Output: "ok NAME" / "not ok NAME: why".
 set -u
 cd "$(dirname "$0")/../.." || exit 2
@@ -21,7 +22,7 @@ iterative="-options_file petsc-options/solver-iterative.opts"
 # shellcheck disable=SC2086
 "$bin" ramp $net -strain_max 0.04 -out "$tmp/direct" > "$tmp/direct.log" 2>&1
 # shellcheck disable=SC2086
-"$bin" ramp $net $iterative -strain_max 0.04 -out "$tmp/iterative" > "$tmp/iterative.log" 2>&1
+"$bin" ramp $net $iterative -strain_max 0.04 -log_view -out "$tmp/iterative" > "$tmp/iterative.log" 2>&1
 TMP="$tmp" python3 - <<'PY'
 import csv, os, re
 TMP = os.environ["TMP"]
@@ -46,7 +47,10 @@ else:
     check("iterative_lowest_curvature_agrees", len(pairs) >= 4 and max(off) < 1e-3, "%d pairs, worst relative difference %s" % (len(pairs), max(off) if off else "-"))
     newton = sum(int(r["newton_its"]) for r in iterative)
     builds = int(iterative[-1]["factorizations"])
-    check("iterative_preconditioner_lagged", 1 <= builds < newton / 2, "%d builds for %d Newton iterations" % (builds, newton))
+    # GAMG's own count of its set-ups (-log_view): the lag must reach PETSc.
+    setups = re.search(r"^PCSetUp_GAMG\+\s+(\d+)", log, re.M)
+    check("iterative_preconditioner_lagged", 1 <= builds < newton / 2 and setups is not None and int(setups.group(1)) == builds,
+          "%d builds (GAMG set up %s times) for %d Newton iterations" % (builds, setups.group(1) if setups else "?", newton))
 m = re.search(r"ramp completed: .*; peak memory ([0-9.e+-]+) GB", log)
 check("iterative_reports_peak_memory", m is not None and float(m.group(1)) > 0, log[-200:])
 PY

@@ -35,7 +35,7 @@ if [ -z "$why" ]; then echo "ok reproducible_checkpoint_interval_changes_nothing
 OPENBLAS_NUM_THREADS=2 OMP_NUM_THREADS=2 "$bin" ramp $scene $breaking -out "$tmp/threads" > /dev/null 2>&1
 why=$(same_files "$tmp/never" "$tmp/threads")
 if [ -z "$why" ]; then echo "ok reproducible_blas_environment_changes_nothing"; else echo "not ok reproducible_blas_environment_changes_nothing: differ in$why"; fi
-if grep -q "^# build: fibrilnet [^ ]*, gcc .*; PETSc 3\.[0-9.]*, SLEPc .*, CHOLMOD .*, BLAS " "$tmp/never/options.txt" && grep -q "^# BLAS threads: 1, and 2 in CHOLMOD's factorisations" "$tmp/never/options.txt"; then echo "ok reproducible_options_record_build_and_threads"
+if grep -q "^# build: fibrilnet [^ ]*, gcc .*; PETSc 3\.[0-9.]*, SLEPc .*, CHOLMOD .*, BLAS " "$tmp/never/options.txt" && grep -q "^# ranks: 1; BLAS threads: 1, and 2 in CHOLMOD's factorisations" "$tmp/never/options.txt"; then echo "ok reproducible_options_record_build_and_threads"
 else echo "not ok reproducible_options_record_build_and_threads: $(head -2 "$tmp/never/options.txt" | tr '\n' '|')"; fi
 
 # A run that stops inside an avalanche (no equilibrium after a break) keeps

@@ -1,0 +1,109 @@
+#!/usr/bin/env bash
+# One network on 2 MPI ranks (mpirun -n 2 fibrilnet ramp) against 1, end to
+# end, on a 40-fibril network of 1320 unknowns: without breaking, solved to
+# -ramp_rtol 1e-10, the curve is the one-rank curve to 1e-8 at every strain
+# and the lowest curvatures agree to 1e-5 (LOBPCG converges to 1e-6); with breaking (every state to
+# -ramp_rtol 1e-10, breaks located to 1e-6), the same elements break in the
+# same avalanches and sigma_c agrees to 1e-6; the files are written once (by
+# the first rank), options.txt records the ranks, a second 2-rank run gives
+# the same files byte for byte, and a 2-rank run killed after 15 rows and
+# resumed on 2 ranks gives the uninterrupted run's files.
+# Output: "ok NAME" / "not ok NAME: why" (skipped without mpirun).
+set -u
+cd "$(dirname "$0")/../.." || exit 2
+command -v python3 > /dev/null || { echo "distributed_cli.sh: python3 not found" >&2; exit 2; }
+bin=${FIBRILNET:-bin/fibrilnet}
+tests="distributed_curve_is_the_one_rank_curve distributed_lowest_curvature_agrees distributed_files_written_once distributed_same_files_twice distributed_breaks_are_the_one_rank_breaks distributed_resume_same_files"
+if ! command -v mpirun > /dev/null; then
+  for t in $tests; do echo "ok $t # skip: mpirun not installed"; done
+  exit 0
+fi
+tmp=$(mktemp -d) || exit 2
+pid=""
+trap '[ -n "$pid" ] && kill -9 $pid 2> /dev/null; pkill -9 -f "$tmp/" 2> /dev/null; rm -rf "$tmp"' EXIT
+mpi() { timeout 600 env OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun -n 2 --oversubscribe "$@"; }
+net="-fibrils 40 -nodes_per_fibril 11 -box 1.2,2.4,1.2 -grip_width 0.3"
+smooth="$net -strain_max 0.04 -ramp_rtol 1e-10"
+breaking="$net -strain_max 0.4 -strain_step 0.04 -break_link_strain 0.1 -break_disorder uniform -failure_stress_fraction 0.7 -ramp_rtol 1e-10 -break_resolve_rtol 0 -break_locate_rtol 1e-6"
+
+# shellcheck disable=SC2086
+"$bin" ramp $smooth -out "$tmp/one" > "$tmp/one.log" 2>&1
+# shellcheck disable=SC2086
+mpi "$bin" ramp $smooth -out "$tmp/two" > "$tmp/two.log" 2>&1
+# shellcheck disable=SC2086
+mpi "$bin" ramp $smooth -out "$tmp/again" > "$tmp/again.log" 2>&1
+# shellcheck disable=SC2086
+"$bin" ramp $breaking -out "$tmp/break1" > "$tmp/break1.log" 2>&1
+# shellcheck disable=SC2086
+mpi "$bin" ramp $breaking -out "$tmp/break2" > "$tmp/break2.log" 2>&1
+TMP="$tmp" python3 - <<'PY'
+import csv, os, re
+TMP = os.environ["TMP"]
+def check(name, ok, why):
+    print("ok " + name if ok else "not ok %s: %s" % (name, why))
+def rows(run, name="curve.csv"):
+    try:
+        return list(csv.DictReader(open(os.path.join(TMP, run, name))))
+    except OSError:
+        return []
+one, two = rows("one"), rows("two")
+log = open(os.path.join(TMP, "two.log")).read()
+if len(one) < 5 or len(one) != len(two):
+    check("distributed_curve_is_the_one_rank_curve", False, "%d rows against %d: %s" % (len(two), len(one), log[-300:]))
+    check("distributed_lowest_curvature_agrees", False, "no curve")
+else:
+    scale = max(abs(float(r["stress"])) for r in one)
+    worst = max(abs(float(a["stress"]) - float(b["stress"])) / max(abs(float(a["stress"])), 1e-6 * scale) for a, b in zip(one, two))
+    check("distributed_curve_is_the_one_rank_curve", worst < 1e-8, "stresses differ by %.3g of their value" % worst)
+    pairs = [(float(a["lowest_curvature"]), float(b["lowest_curvature"])) for a, b in zip(one, two) if a["lowest_curvature"] and b["lowest_curvature"]]
+    off = [abs(a - b) / max(abs(a), 1e-9) for a, b in pairs]
+    check("distributed_lowest_curvature_agrees", len(pairs) >= 4 and max(off) < 1e-5, "%d pairs, worst relative difference %s" % (len(pairs), max(off) if off else "-"))
+options = open(os.path.join(TMP, "two", "options.txt")).read() if os.path.exists(os.path.join(TMP, "two", "options.txt")) else ""
+left = [f for f in os.listdir(os.path.join(TMP, "two")) if f.endswith(".tmp")] if os.path.isdir(os.path.join(TMP, "two")) else ["no directory"]
+closing = re.search(r"ramp completed: .*; peak memory [0-9.e+-]+ GB over 2 ranks\n", log)
+check("distributed_files_written_once", "# ranks: 2;" in options and not left and closing is not None and log.count("ramp completed") == 1, "options.txt ranks line %s, left %s, log %s" % ("# ranks: 2;" in options, left, log[-200:]))
+def without_seconds(run):
+    try:
+        lines = open(os.path.join(TMP, run, "curve.csv")).read().splitlines()
+    except OSError:
+        return None
+    column = lines[0].split(",").index("seconds")
+    return [",".join(v for i, v in enumerate(line.split(",")) if i != column) for line in lines]
+same = without_seconds("two") is not None and without_seconds("two") == without_seconds("again")
+check("distributed_same_files_twice", same, "two 2-rank runs' curve.csv differ")
+b1, b2 = rows("break1", "breaks.csv"), rows("break2", "breaks.csv")
+f1, f2 = rows("break1", "fracture.csv"), rows("break2", "fracture.csv")
+a1, a2 = rows("break1", "avalanches.csv"), rows("break2", "avalanches.csv")
+key = lambda r: (r["avalanche"], r["kind"], r["element"])
+if not (b1 and f1 and f2 and f1[0]["failed"] == "1"):
+    check("distributed_breaks_are_the_one_rank_breaks", False, "a run did not fail: %s" % open(os.path.join(TMP, "break2.log")).read()[-300:])
+else:
+    s1, s2 = float(f1[0]["peak_stress_MPa"]), float(f2[0]["peak_stress_MPa"])
+    check("distributed_breaks_are_the_one_rank_breaks", [key(r) for r in b1] == [key(r) for r in b2] and len(a1) == len(a2) and abs(s1 - s2) <= 1e-6 * s1,
+          "%d breaks against %d, %d avalanches against %d, sigma_c %.10g against %.10g" % (len(b2), len(b1), len(a2), len(a1), s2, s1))
+PY
+
+# On 2 ranks, killed after 15 rows and resumed on 2 ranks: the same files.
+run="ramp $net -strain_max 0.4 -strain_step 0.04 -break_link_strain 0.1 -break_disorder uniform -failure_stress_fraction 0.7 -checkpoint_interval 0"
+# shellcheck disable=SC2086
+mpi "$bin" $run -out "$tmp/full" > "$tmp/full.log" 2>&1
+# shellcheck disable=SC2086
+mpi "$bin" $run -out "$tmp/killed" > "$tmp/killed.log" 2>&1 &
+pid=$!
+for _ in $(seq 3000); do
+  [ "$({ wc -l < "$tmp/killed/curve.csv"; } 2> /dev/null || echo 0)" -gt 15 ] && break
+  kill -0 $pid 2> /dev/null || break
+  sleep 0.01
+done
+pkill -9 -f "$tmp/killed" 2> /dev/null
+kill -9 $pid 2> /dev/null
+wait $pid 2> /dev/null
+pid=""
+mpi "$bin" ramp -resume "$tmp/killed" > "$tmp/resumed.log" 2>&1
+column=$(head -1 "$tmp/full/curve.csv" | tr , '\n' | grep -n '^seconds$' | cut -d: -f1)
+why=""
+grep -q "the sample failed" "$tmp/full.log" || why=" the uninterrupted run did not fail: $(tail -c 200 "$tmp/full.log")"
+grep -q "resumed from" "$tmp/resumed.log" || why="$why not resumed: $(tail -c 200 "$tmp/resumed.log")"
+cmp -s <(cut -d, -f"$column" --complement "$tmp/full/curve.csv") <(cut -d, -f"$column" --complement "$tmp/killed/curve.csv") || why="$why curve.csv"
+for f in breaks.csv avalanches.csv fracture.csv broken.vtk; do cmp -s "$tmp/full/$f" "$tmp/killed/$f" || why="$why $f"; done
+if [ -z "$why" ]; then echo "ok distributed_resume_same_files"; else echo "not ok distributed_resume_same_files: differs in$why"; fi
