@@ -386,6 +386,13 @@ static PetscErrorCode ApplyRunOptions(const char dir[])
       SETERRQ(PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s line %" PetscInt_FMT ": longer than %zu characters", path, number, sizeof(line) - 2);
     }
     while (length && (line[length - 1] == '\n' || line[length - 1] == '\r')) line[--length] = 0;
+    {
+      int         saved_ranks;
+      PetscMPIInt ranks;
+      PetscCallMPI(MPI_Comm_size(PETSC_COMM_WORLD, &ranks));
+      if (sscanf(line, "# ranks: %d;", &saved_ranks) == 1 && saved_ranks != (int)ranks)
+        PetscCall(PetscFPrintf(PETSC_COMM_WORLD, PETSC_STDERR, "fibrilnet: warning: the run in %s was on %d ranks, this one is on %d: it goes on equal to the uninterrupted run only within the solver's tolerance\n", dir, saved_ranks, (int)ranks));
+    }
     if (!length || line[0] == '#') continue;
     if (line[0] != '-') {
       (void)fclose(f);

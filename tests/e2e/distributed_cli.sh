@@ -7,13 +7,14 @@
 # same avalanches and sigma_c agrees to 1e-6; the files are written once (by
 # the first rank), options.txt records the ranks, a second 2-rank run gives
 # the same files byte for byte, and a 2-rank run killed after 15 rows and
-# resumed on 2 ranks gives the uninterrupted run's files.
+# resumed on 2 ranks gives the uninterrupted run's files (resumed on 1, it
+# warns that it agrees only within the solver's tolerance).
 # Output: "ok NAME" / "not ok NAME: why" (skipped without mpirun).
 set -u
 cd "$(dirname "$0")/../.." || exit 2
 command -v python3 > /dev/null || { echo "distributed_cli.sh: python3 not found" >&2; exit 2; }
 bin=${FIBRILNET:-bin/fibrilnet}
-tests="distributed_curve_is_the_one_rank_curve distributed_lowest_curvature_agrees distributed_files_written_once distributed_same_files_twice distributed_breaks_are_the_one_rank_breaks distributed_resume_same_files"
+tests="distributed_curve_is_the_one_rank_curve distributed_lowest_curvature_agrees distributed_files_written_once distributed_same_files_twice distributed_breaks_are_the_one_rank_breaks distributed_resume_elsewhere_warns distributed_resume_same_files"
 if ! command -v mpirun > /dev/null; then
   for t in $tests; do echo "ok $t # skip: mpirun not installed"; done
   exit 0
@@ -99,6 +100,9 @@ pkill -9 -f "$tmp/killed" 2> /dev/null
 kill -9 $pid 2> /dev/null
 wait $pid 2> /dev/null
 pid=""
+cp -r "$tmp/killed" "$tmp/killed1"
+"$bin" ramp -resume "$tmp/killed1" > "$tmp/resumed1.log" 2>&1
+if grep -q "warning: the run in .* was on 2 ranks, this one is on 1" "$tmp/resumed1.log"; then echo "ok distributed_resume_elsewhere_warns"; else echo "not ok distributed_resume_elsewhere_warns: $(head -c 300 "$tmp/resumed1.log")"; fi
 mpi "$bin" ramp -resume "$tmp/killed" > "$tmp/resumed.log" 2>&1
 column=$(head -1 "$tmp/full/curve.csv" | tr , '\n' | grep -n '^seconds$' | cut -d: -f1)
 why=""
