@@ -97,8 +97,9 @@ static inline PetscBool Owns(FNDistributedPC d, PetscInt node)
   return (PetscBool)(d->position[node] >= d->first && d->position[node] < d->first + d->n_owned);
 }
 
-/* The distributed matrix laid out for the serial one's pattern: the owned
-   rows' columns in the distributed order, preallocated exactly. */
+/* The distributed matrix laid out for the serial one's pattern (the owned
+   rows' columns in the distributed order, preallocated exactly), the
+   parallel preconditioner's operator from now on. */
 static PetscErrorCode Layout(FNDistributedPC d, Mat S)
 {
   const PetscInt *ia, *ja;
@@ -131,6 +132,7 @@ static PetscErrorCode Layout(FNDistributedPC d, Mat S)
   PetscCall(MatSetOption(d->P, MAT_NEW_NONZERO_ALLOCATION_ERR, PETSC_TRUE));
   PetscCall(PetscFree2(d_nnz, o_nnz));
   PetscCall(MatSetOption(d->P, MAT_SPD, PETSC_TRUE)); /* P + a positive shift: definite */
+  PetscCall(PCSetOperators(d->inner, d->P, d->P));
   d->serial = S;
   PetscCall(MatGetNonzeroState(S, &d->serial_state));
   PetscFunctionReturn(0);
@@ -182,12 +184,8 @@ static PetscErrorCode SetUp(PC pc)
   PetscCall(PCShellGetContext(pc, &d));
   PetscCall(PCGetOperators(pc, NULL, &S));
   PetscCall(MatGetNonzeroState(S, &state));
-  if (S != d->serial || state != d->serial_state || !d->P) {
-    PetscCall(Layout(d, S));
-    PetscCall(Copy(d, S));
-    PetscCall(PCSetOperators(d->inner, d->P, d->P));
-  } else
-    PetscCall(Copy(d, S));
+  if (S != d->serial || state != d->serial_state || !d->P) PetscCall(Layout(d, S));
+  PetscCall(Copy(d, S));
   if (!d->b) {
     PetscCall(MatCreateVecs(d->P, &d->x, &d->b));
     PetscCall(VecScatterCreateToAll(d->x, &d->to_all, &d->x_all));

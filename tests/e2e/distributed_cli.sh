@@ -12,6 +12,7 @@
 # Output: "ok NAME" / "not ok NAME: why" (skipped without mpirun).
 set -u
 cd "$(dirname "$0")/../.." || exit 2
+. tests/e2e/lib/resume.sh
 command -v python3 > /dev/null || { echo "distributed_cli.sh: python3 not found" >&2; exit 2; }
 bin=${FIBRILNET:-bin/fibrilnet}
 tests="distributed_curve_is_the_one_rank_curve distributed_lowest_curvature_agrees distributed_files_written_once distributed_same_files_twice distributed_breaks_are_the_one_rank_breaks distributed_resume_elsewhere_warns distributed_resume_same_files"
@@ -89,25 +90,13 @@ run="ramp $net -strain_max 0.4 -strain_step 0.04 -break_link_strain 0.1 -break_d
 # shellcheck disable=SC2086
 mpi "$bin" $run -out "$tmp/full" > "$tmp/full.log" 2>&1
 # shellcheck disable=SC2086
-mpi "$bin" $run -out "$tmp/killed" > "$tmp/killed.log" 2>&1 &
-pid=$!
-for _ in $(seq 3000); do
-  [ "$({ wc -l < "$tmp/killed/curve.csv"; } 2> /dev/null || echo 0)" -gt 15 ] && break
-  kill -0 $pid 2> /dev/null || break
-  sleep 0.01
-done
-pkill -9 -f "$tmp/killed" 2> /dev/null
-kill -9 $pid 2> /dev/null
-wait $pid 2> /dev/null
-pid=""
+interrupt_run "$tmp/killed" KILL more_than_15_rows mpi "$bin" $run -out "$tmp/killed"
 cp -r "$tmp/killed" "$tmp/killed1"
 "$bin" ramp -resume "$tmp/killed1" > "$tmp/resumed1.log" 2>&1
 if grep -q "warning: the run in .* was on 2 ranks, this one is on 1" "$tmp/resumed1.log"; then echo "ok distributed_resume_elsewhere_warns"; else echo "not ok distributed_resume_elsewhere_warns: $(head -c 300 "$tmp/resumed1.log")"; fi
 mpi "$bin" ramp -resume "$tmp/killed" > "$tmp/resumed.log" 2>&1
-column=$(head -1 "$tmp/full/curve.csv" | tr , '\n' | grep -n '^seconds$' | cut -d: -f1)
 why=""
 grep -q "the sample failed" "$tmp/full.log" || why=" the uninterrupted run did not fail: $(tail -c 200 "$tmp/full.log")"
 grep -q "resumed from" "$tmp/resumed.log" || why="$why not resumed: $(tail -c 200 "$tmp/resumed.log")"
-cmp -s <(cut -d, -f"$column" --complement "$tmp/full/curve.csv") <(cut -d, -f"$column" --complement "$tmp/killed/curve.csv") || why="$why curve.csv"
-for f in breaks.csv avalanches.csv fracture.csv broken.vtk; do cmp -s "$tmp/full/$f" "$tmp/killed/$f" || why="$why $f"; done
+why="$why$(files_differing "$tmp/full" "$tmp/killed")"
 if [ -z "$why" ]; then echo "ok distributed_resume_same_files"; else echo "not ok distributed_resume_same_files: differs in$why"; fi

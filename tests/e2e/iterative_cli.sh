@@ -11,6 +11,7 @@
 # Output: "ok NAME" / "not ok NAME: why".
 set -u
 cd "$(dirname "$0")/../.." || exit 2
+. tests/e2e/lib/resume.sh
 command -v python3 > /dev/null || { echo "iterative_cli.sh: python3 not found" >&2; exit 2; }
 bin=${FIBRILNET:-bin/fibrilnet}
 tmp=$(mktemp -d) || exit 2
@@ -60,22 +61,11 @@ run="ramp $net $iterative -strain_max 0.4 -strain_step 0.04 -break_link_strain 0
 # shellcheck disable=SC2086
 "$bin" $run -out "$tmp/full" > "$tmp/full.log" 2>&1
 # shellcheck disable=SC2086
-"$bin" $run -out "$tmp/killed" > "$tmp/killed.log" 2>&1 &
-pid=$!
-for _ in $(seq 3000); do
-  [ "$({ wc -l < "$tmp/killed/curve.csv"; } 2> /dev/null || echo 0)" -gt 15 ] && break
-  kill -0 $pid 2> /dev/null || break
-  sleep 0.01
-done
-kill -9 $pid 2> /dev/null
-wait $pid 2> /dev/null
-pid=""
+interrupt_run "$tmp/killed" KILL more_than_15_rows "$bin" $run -out "$tmp/killed"
 "$bin" ramp -resume "$tmp/killed" > "$tmp/resumed.log" 2>&1
-column=$(head -1 "$tmp/full/curve.csv" | tr , '\n' | grep -n '^seconds$' | cut -d: -f1)
 why=""
 grep -q "the sample failed" "$tmp/full.log" || why=" the uninterrupted run did not fail: $(tail -c 200 "$tmp/full.log")"
-cmp -s <(cut -d, -f"$column" --complement "$tmp/full/curve.csv") <(cut -d, -f"$column" --complement "$tmp/killed/curve.csv") || why="$why curve.csv"
-for f in breaks.csv avalanches.csv fracture.csv broken.vtk; do cmp -s "$tmp/full/$f" "$tmp/killed/$f" || why="$why $f"; done
+why="$why$(files_differing "$tmp/full" "$tmp/killed")"
 if [ -z "$why" ]; then echo "ok iterative_resume_same_files"; else echo "not ok iterative_resume_same_files: differs in$why"; fi
 
 # shellcheck disable=SC2086

@@ -10,6 +10,7 @@
 # Output: "ok NAME" / "not ok NAME: why".
 set -u
 cd "$(dirname "$0")/../.." || exit 2
+. tests/e2e/lib/resume.sh
 bin=${FIBRILNET:-bin/fibrilnet}
 tmp=$(mktemp -d) || exit 2
 pid=""
@@ -19,36 +20,20 @@ run="ramp -fibrils 40 -nodes_per_fibril 11 -box 1.2,2.4,1.2 -grip_width 0.3 -str
 
 # Starts the run into $tmp/$1 and sends signal $2 once the command $3 (given
 # the run's directory and log) succeeds.
-interrupt() {
-  # shellcheck disable=SC2086
-  "$bin" $run -out "$tmp/$1" > "$tmp/$1.log" 2> "$tmp/$1.err" &
-  pid=$!
-  for _ in $(seq 3000); do
-    $3 "$tmp/$1" "$tmp/$1.log" && break
-    kill -0 $pid 2> /dev/null || break
-    sleep 0.01
-  done
-  kill "-$2" $pid 2> /dev/null
-  wait $pid 2> /dev/null
-  status=$?
-  pid=""
-  return $status
-}
+# shellcheck disable=SC2086
+interrupt() { interrupt_run "$tmp/$1" "$2" "$3" "$bin" $run -out "$tmp/$1"; }
 # Where to stop: after 30 rows; once an increment is aimed at a break (the
 # log says so); once the last row is a re-solve inside an avalanche (the
 # strain of the row before it) and more than 60 rows are written.
-rows() { { wc -l < "$1/curve.csv"; } 2> /dev/null || echo 0; }
 after_30_rows() { [ "$(rows "$1")" -gt 30 ]; }
 aiming_at_a_break() { [ "$(rows "$1")" -gt 20 ] && tail -n 3 "$2" | grep -q -e "aiming at its first break" -e "overshoots a break"; }
 inside_an_avalanche() { [ "$(rows "$1")" -gt 60 ] && tail -n 2 "$1/curve.csv" 2> /dev/null | awk -F, 'NR == 1 { s = $1 } NR == 2 { exit !($1 == s) }'; }
 
 # Compares the resumed run in $tmp/$1 with the uninterrupted one, byte for byte.
 same_as_uninterrupted() {
-  local name=$1 why="" column
-  column=$(head -1 "$tmp/full/curve.csv" | tr , '\n' | grep -n '^seconds$' | cut -d: -f1)
-  cmp -s <(cut -d, -f"$column" --complement "$tmp/full/curve.csv") <(cut -d, -f"$column" --complement "$tmp/$name/curve.csv") || why="$why curve.csv ($(($(wc -l < "$tmp/$name/curve.csv") - 1)) rows against $(($(wc -l < "$tmp/full/curve.csv") - 1)))"
-  for f in breaks.csv avalanches.csv fracture.csv broken.vtk; do cmp -s "$tmp/full/$f" "$tmp/$name/$f" || why="$why $f"; done
-  if [ -z "$why" ]; then echo "ok $name"; else echo "not ok $name: differs in$why"; fi
+  local why
+  why=$(files_differing "$tmp/full" "$tmp/$1")
+  if [ -z "$why" ]; then echo "ok $1"; else echo "not ok $1: differs in$why"; fi
 }
 
 # shellcheck disable=SC2086
