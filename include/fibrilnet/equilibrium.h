@@ -109,8 +109,19 @@ PetscErrorCode FNLineSearchRegister(void);
    gradient (NULL: the KSP's PC); the size beyond which no cap grows. */
 PetscErrorCode FNLineSearchSetEnergy(SNESLineSearch ls, FNEnergy energy, PetscReal *x, FNRelax relax, FNCholmod chol, PetscReal box_size);
 /* At the start of a solve: the cap back to -snes_linesearch_max_displacement,
-   and the gradient norm below which relaxing is pointless. */
+   no Levenberg-Marquardt shift, and the gradient norm below which relaxing
+   is pointless; at its end no shift (a Hessian formed for another use, the
+   tangent, is the exact one). */
 PetscErrorCode FNLineSearchStartSolve(SNESLineSearch ls, PetscReal gradient_floor);
+PetscErrorCode FNLineSearchEndSolve(SNESLineSearch ls);
+/* The Newton model's Hessian H shifted by the Levenberg-Marquardt mu times
+   its mean diagonal (nothing while mu is 0). */
+PetscErrorCode FNLineSearchShiftHessian(SNESLineSearch ls, Mat H);
+/* Before a solve's first step from X: a residual above g_limit and held
+   by a few nodes (at most -snes_linesearch_relax_max_nodes hold
+   -snes_linesearch_relax_fraction of |g|^2) is relaxed there alone, X
+   updated when that lowered the energy. */
+PetscErrorCode FNLineSearchRelaxStart(SNESLineSearch ls, Vec X, PetscReal g_limit);
 /* Relaxations tried and accepted, and their iterations, since creation. */
 PetscErrorCode FNLineSearchGetStats(SNESLineSearch ls, PetscInt *tried, PetscInt *accepted, PetscInt *iterations);
 
@@ -162,8 +173,10 @@ PetscErrorCode FNEquilibriumGradientNorm(FNEquilibrium eq, Vec u, PetscReal *gno
    iterations (a re-solve after breaks may need many). Stalls are accepted
    within -ramp_stall_rtol of g0 whatever rtol. Only a solve to -ramp_rtol
    is checked to be a minimum (-ramp_stability; outcome->checked): a looser
-   one is a state inside an avalanche, solved again. */
-PetscErrorCode FNEquilibriumSolve(FNEquilibrium eq, PetscReal g0, PetscReal rtol, PetscInt scale, FNEquilibriumOutcome *outcome);
+   one is a state inside an avalanche, solved again. predicted: the start
+   is a predictor's guess at a new strain, whose residual a few crushed
+   contacts may hold (FNLineSearchRelaxStart relaxes them first). */
+PetscErrorCode FNEquilibriumSolve(FNEquilibrium eq, PetscReal g0, PetscReal rtol, PetscInt scale, PetscBool predicted, FNEquilibriumOutcome *outcome);
 /* g = the gradient at u (free nodes) with the current prescribed positions. */
 PetscErrorCode FNEquilibriumGradient(FNEquilibrium eq, Vec u, Vec g);
 /* H t = b, H the Hessian at the solution, by CG with the factor the solves

@@ -7,7 +7,9 @@
    networks whose factor does not fit) lagged by the same rule (solve/lag.c),
    or, on a network that spans ranks, a parallel one (solve/distributed.c);
    the line search "fibrilnet" (solve/linesearch.c)
-   relaxes the few nodes a step leaves its quadratic model with. A state
+   relaxes the few nodes a step leaves its quadratic model with, and, with
+   -snes_linesearch_shift, damps the model (Levenberg-Marquardt) while its
+   steps are cut. A state
    converged to -ramp_rtol is then checked to be a minimum: the lowest
    curvature of the Hessian (solve/stability.c); at a saddle the state is
    moved along its negative curvature and solved again. */
@@ -82,7 +84,8 @@ static PetscErrorCode FormGradient(SNES snes, Vec u, Vec g, void *ctx)
   PetscFunctionReturn(0);
 }
 
-/* The exact Hessian, and its element-wise convex part as the matrix the
+/* The exact Hessian (shifted while the line search's Levenberg-Marquardt
+   mu is on, -snes_linesearch_shift: after a cut step), and its element-wise convex part as the matrix the
    preconditioner is built from: for the CHOLMOD factor assembled only when
    it will be factored; for a PETSc preconditioner every time (a new pattern
    clears the matrix, and its finest level may apply the matrix itself),
@@ -96,6 +99,11 @@ static PetscErrorCode FormHessian(SNES snes, Vec u, Mat J, Mat P, void *ctx)
   PetscFunctionBeginUser;
   PetscCall(FNEquilibriumScatter(eq, u));
   PetscCall(FNEnergyHessian(eq->energy, eq->x, &H));
+  {
+    SNESLineSearch ls;
+    PetscCall(SNESGetLineSearch(eq->snes, &ls));
+    PetscCall(FNLineSearchShiftHessian(ls, H));
+  }
   if (eq->chol)
     PetscCall(FNCholmodRefactorPending(eq->chol, P, &build));
   else
@@ -499,7 +507,7 @@ static PetscErrorCode LeaveSaddle(FNEquilibrium eq, PetscBool *moved)
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode FNEquilibriumSolve(FNEquilibrium eq, PetscReal g0, PetscReal rtol, PetscInt scale, FNEquilibriumOutcome *out)
+PetscErrorCode FNEquilibriumSolve(FNEquilibrium eq, PetscReal g0, PetscReal rtol, PetscInt scale, PetscBool predicted, FNEquilibriumOutcome *out)
 {
   SNESLineSearch ls;
   PetscInt       max_it;
@@ -519,6 +527,12 @@ PetscErrorCode FNEquilibriumSolve(FNEquilibrium eq, PetscReal g0, PetscReal rtol
     PetscBool moved = PETSC_FALSE;
 
     PetscCall(FNLineSearchStartSolve(ls, 0.1 * eq->solve_rtol * g0));
+    /* A prediction whose residual is above g0 (that of the last
+       equilibrium under the new grips) overshot somewhere: at 750 fibrils
+       a few crushed contacts, |g| up to 300 g0. Below it the start is left
+       to Newton (relaxing there cost the sparse p = 0.05 sample 9 % more
+       Newton iterations). */
+    if (predicted && !out->escapes) PetscCall(FNLineSearchRelaxStart(ls, eq->u, g0));
     PetscCall(SNESSolve(eq->snes, NULL, eq->u));
     PetscCall(SNESGetConvergedReason(eq->snes, &out->reason));
     PetscCall(SNESGetIterationNumber(eq->snes, &its));
@@ -555,6 +569,7 @@ PetscErrorCode FNEquilibriumSolve(FNEquilibrium eq, PetscReal g0, PetscReal rtol
     if (!moved) break;
     out->escapes++;
   }
+  PetscCall(FNLineSearchEndSolve(ls));
   PetscCall(SNESSetTolerances(eq->snes, PETSC_DEFAULT, PETSC_DEFAULT, PETSC_DEFAULT, max_it, PETSC_DEFAULT));
   PetscCall(FNEquilibriumScatter(eq, eq->u));
   PetscFunctionReturn(0);

@@ -13,7 +13,22 @@
      from the step, or from where they were when that is lower, and the
      result is taken when it passes the same test. Only then is the step cut.
    - When Armijo rejects the Newton direction down to 2⁻¹¹ of it, the
-     preconditioned gradient is tried from a full step. */
+     preconditioned gradient is tried from a full step.
+   - Before a solve's first step, a residual held by a few nodes is relaxed
+     the same way (FNLineSearchRelaxStart): the tangent predictor drives
+     nodes of contacts it does not see into each other (up to 230 pJ of
+     repulsion at 750 fibrils, against 1e-4 pJ at the equilibria), and
+     Newton pushes them apart only by a factor e in |g| per iteration
+     against a power-law wall.
+   - Levenberg-Marquardt on the Newton model (FNLineSearchShiftHessian,
+     -snes_linesearch_shift, off by default: with breaking it changed the
+     quick start's path to failure and doubled its time):
+     after a cut step the Hessian is shifted by mu times its mean diagonal,
+     mu grown while steps are cut and faded by the gain ratio (Nielsen's
+     rule) back to zero, so the soft modes of a floppy network (curvatures
+     of 1e-6 N/m against 1-1e4) take damped steps where the model fails
+     them, every stiffer mode its Newton step; where no step is cut the
+     iteration is Newton's. */
 #include "fibrilnet.h"
 #include <petsc/private/linesearchimpl.h>
 
@@ -25,12 +40,15 @@ typedef struct {
   FNRelax    relax;   /* NULL: no elimination */
   FNCholmod  chol;    /* the preconditioner's factor, applied without a set-up; NULL: PCApply */
   PetscReal  max_displacement, cap, largest_cap;
-  PetscBool  eliminate;
-  PetscReal  relax_fraction, relax_rtol, gradient_floor;
-  PetscInt   relax_layers, relax_max_nodes, relax_max_it;
-  PetscInt  *region;
-  Vec        u_trial, g_trial;
-  PetscInt   tried, accepted, iterations;
+  PetscBool  eliminate, relax_start;
+  /* Levenberg-Marquardt: mu (relative to the mean diagonal; 0: Newton), its
+     growth factor, the start value (0: never) and the shift in the Jacobian. */
+  PetscReal mu, mu_growth, mu_start, shift;
+  PetscReal relax_fraction, relax_rtol, gradient_floor;
+  PetscInt  relax_layers, relax_max_nodes, relax_max_it;
+  PetscInt *region;
+  Vec       u_trial, g_trial;
+  PetscInt  tried, accepted, iterations;
   /* Contacts a step would engage, resolved in its direction (Engage). */
   PetscBool     engage;
   FNEngagements engagements;
@@ -311,6 +329,22 @@ static PetscBool Acceptable(PetscReal E0, PetscReal E1, PetscReal lambda, PetscR
   return (PetscBool)(gnorm < fnorm && E1 - E0 <= noise);
 }
 
+/* The relaxation's workspace, and the largest core it relaxes alone. */
+static PetscErrorCode RegionWork(LineSearch_FN *fn, Vec X, PetscInt *max_nodes)
+{
+  PetscInt size;
+
+  PetscFunctionBeginUser;
+  PetscCall(VecGetLocalSize(X, &size));
+  if (!fn->region) {
+    PetscCall(PetscMalloc1(size / 3, &fn->region));
+    PetscCall(VecDuplicate(X, &fn->u_trial));
+    PetscCall(VecDuplicate(X, &fn->g_trial));
+  }
+  *max_nodes = fn->relax_max_nodes > 0 ? fn->relax_max_nodes : PetscMax(50, size / 3 / 20);
+  PetscFunctionReturn(0);
+}
+
 /* The full step W (energy E1, gradient G) failed or barely lowered |g|:
    relax the nodes where G sits, starting them from the step or from X,
    whichever is lower, and take the result (into W, G, *E1, *gnorm) when it
@@ -318,7 +352,7 @@ static PetscBool Acceptable(PetscReal E0, PetscReal E1, PetscReal lambda, PetscR
 static PetscErrorCode Eliminate(SNESLineSearch ls, LineSearch_FN *fn, Vec X, Vec W, Vec G, PetscReal E0, PetscReal *E1, PetscReal slope, PetscReal noise, PetscReal fnorm, PetscReal *gnorm, PetscBool *accepted)
 {
   SNES               snes;
-  PetscInt           n, max_nodes = fn->relax_max_nodes;
+  PetscInt           n, max_nodes;
   const PetscScalar *g, *x;
   PetscScalar       *u;
   PetscReal          E_held, E_start, E_try, gnorm_try;
@@ -326,18 +360,7 @@ static PetscErrorCode Eliminate(SNESLineSearch ls, LineSearch_FN *fn, Vec X, Vec
 
   PetscFunctionBeginUser;
   PetscCall(SNESLineSearchGetSNES(ls, &snes));
-  if (!fn->region) {
-    PetscInt size;
-    PetscCall(VecGetLocalSize(X, &size));
-    PetscCall(PetscMalloc1(size / 3, &fn->region));
-    PetscCall(VecDuplicate(X, &fn->u_trial));
-    PetscCall(VecDuplicate(X, &fn->g_trial));
-  }
-  if (max_nodes <= 0) {
-    PetscInt size;
-    PetscCall(VecGetLocalSize(X, &size));
-    max_nodes = PetscMax(50, size / 3 / 20);
-  }
+  PetscCall(RegionWork(fn, X, &max_nodes));
   PetscCall(VecGetArrayRead(G, &g));
   PetscCall(FNRelaxSelectRegion(fn->relax, g, fn->relax_fraction, max_nodes, fn->relax_layers, &n, fn->region));
   PetscCall(VecRestoreArrayRead(G, &g));
@@ -379,12 +402,47 @@ static PetscErrorCode Eliminate(SNESLineSearch ls, LineSearch_FN *fn, Vec X, Vec
   PetscFunctionReturn(0);
 }
 
+/* y^T H y for the unshifted Hessian H (the Jacobian less the shift in it). W is workspace. */
+static PetscErrorCode ModelCurvature(SNES snes, LineSearch_FN *fn, Vec Y, Vec W, PetscReal *yHy)
+{
+  Mat       J;
+  PetscReal yy;
+
+  PetscFunctionBeginUser;
+  PetscCall(SNESGetJacobian(snes, &J, NULL, NULL, NULL));
+  PetscCall(MatMult(J, Y, W));
+  PetscCall(VecDot(Y, W, yHy));
+  PetscCall(VecDot(Y, Y, &yy));
+  *yHy -= fn->shift * yy;
+  PetscFunctionReturn(0);
+}
+
+/* Nielsen's rule (Technical report IMM-REP-1999-05, DTU) for mu from the
+   step just taken: a cut step or an energy that rose at the first trial
+   grows mu (from -snes_linesearch_shift, by a factor that doubles while it
+   goes on); otherwise the gain ratio rho, the first trial's decrease over
+   the model's, shrinks it by max(1/3, 1 - (2 rho - 1)^3), to zero once
+   1e-3 of its start. */
+static void UpdateShift(LineSearch_FN *fn, PetscBool cut, PetscReal decrease, PetscReal predicted, PetscReal noise)
+{
+  const PetscReal rho = decrease / predicted;
+
+  if (cut || (predicted > noise && !(rho > 0))) {
+    fn->mu = fn->mu > 0 ? PetscMin(fn->mu * fn->mu_growth, 1) : fn->mu_start;
+    fn->mu_growth *= 2;
+    return;
+  }
+  fn->mu *= predicted > noise ? PetscMax(1.0 / 3.0, 1 - PetscPowReal(2 * rho - 1, 3)) : 1.0 / 3.0;
+  fn->mu_growth = 2;
+  if (fn->mu < 1e-3 * fn->mu_start) fn->mu = 0;
+}
+
 static PetscErrorCode Apply(SNESLineSearch ls)
 {
   LineSearch_FN *fn = (LineSearch_FN *)ls->data;
   SNES           snes;
   Vec            X, F, Y, W, G;
-  PetscReal      E0, E1 = 0, fnorm, gnorm = 0, slope, lambda = 1, lambda_capped, noise;
+  PetscReal      E0, E1 = 0, fnorm, gnorm = 0, slope, lambda = 1, lambda_capped, noise, yHy = 0, E_first = 0;
   PetscBool      accepted = PETSC_FALSE, have_gradient = PETSC_FALSE, gradient_tried = PETSC_FALSE, capped;
 
   PetscFunctionBeginUser;
@@ -399,6 +457,7 @@ static PetscErrorCode Apply(SNESLineSearch ls)
   PetscCall(CapStep(fn, F, Y, W, &slope, &lambda, &capped));
   if (fn->energy && fn->limit_contacts) PetscCall(LimitContacts(snes, fn, X, F, Y, W, lambda, &slope));
   lambda_capped = lambda;
+  if (fn->mu_start > 0) PetscCall(ModelCurvature(snes, fn, Y, G, &yHy));
   PetscCall(SNESComputeObjective(snes, X, &E0));
   /* Energy differences below ~1e-10 |E| are round-off (sums of many small
      terms, each with its own cancellation). */
@@ -416,6 +475,7 @@ static PetscErrorCode Apply(SNESLineSearch ls)
     }
     PetscCall(VecWAXPY(W, -lambda, Y, X));
     PetscCall(SNESComputeObjective(snes, W, &E1));
+    if (k == 0 && !gradient_tried) E_first = E1;
     have_gradient = PETSC_FALSE;
     if (PetscIsInfOrNanReal(E1)) continue;
     if (-0.5 * lambda * slope <= noise || (k == 0 && !gradient_tried && fn->eliminate && fn->relax)) {
@@ -428,6 +488,7 @@ static PetscErrorCode Apply(SNESLineSearch ls)
     if (k == 0 && !gradient_tried && fn->eliminate && fn->relax && (!accepted || gnorm > 0.5 * fnorm)) PetscCall(Eliminate(ls, fn, X, W, G, E0, &E1, lambda * slope, noise, fnorm, &gnorm, &accepted));
     if (accepted) break;
   }
+  if (fn->mu_start > 0) UpdateShift(fn, (PetscBool)(!accepted || gradient_tried || lambda < lambda_capped), E0 - E_first, -(lambda_capped * slope + 0.5 * lambda_capped * lambda_capped * yHy), noise);
   /* A capped Newton step taken whole says the model held that far. */
   if (!accepted || gradient_tried || lambda < lambda_capped)
     fn->cap = fn->max_displacement;
@@ -450,7 +511,7 @@ static PetscErrorCode Apply(SNESLineSearch ls)
     PetscCall(SNESLineSearchSetNorms(ls, xnorm, gnorm, lambda * ynorm));
   }
   PetscCall(SNESLineSearchSetLambda(ls, lambda));
-  PetscCall(PetscInfo(ls, "step %g%s, |g| %g -> %g, energy change %g; next cap %g um\n", (double)lambda, capped ? " (capped)" : "", (double)fnorm, (double)gnorm, (double)(E1 - E0), (double)fn->cap));
+  PetscCall(PetscInfo(ls, "step %g%s, |g| %g -> %g, energy change %g; next cap %g um, shift %g x mean diagonal\n", (double)lambda, capped ? " (capped)" : "", (double)fnorm, (double)gnorm, (double)(E1 - E0), (double)fn->cap, (double)fn->mu));
   PetscCall(SNESLineSearchSetReason(ls, SNES_LINESEARCH_SUCCEEDED));
   PetscFunctionReturn(0);
 }
@@ -465,6 +526,9 @@ static PetscErrorCode SetFromOptions(SNESLineSearch ls, PetscOptionItems *PetscO
   PetscCall(PetscOptionsBool("-snes_linesearch_limit_contacts", "Stop the nodes of a pair the step would bring within the repulsion's floor there (the model does not see contacts out of range)", NULL, fn->limit_contacts, &fn->limit_contacts, NULL));
   PetscCall(PetscOptionsBool("-snes_linesearch_engage", "Add the springs of the contacts a step would engage (out of range, so not in the Newton model) to the model, and solve for the direction again", NULL, fn->engage, &fn->engage, NULL));
   PetscCall(PetscOptionsBool("-snes_linesearch_relax", "Where the whole step fails, relax the few nodes where the residual sits before cutting it (nonlinear elimination)", NULL, fn->eliminate, &fn->eliminate, NULL));
+  PetscCall(PetscOptionsReal("-snes_linesearch_shift", "Levenberg-Marquardt: after a cut step, the Newton model's Hessian shifted by this times its mean diagonal, grown while steps are cut, faded by the gain ratio (0: never)", NULL, fn->mu_start,
+                             &fn->mu_start, NULL));
+  PetscCall(PetscOptionsBool("-snes_linesearch_relax_start", "Before a solve's first step, relax alone the few nodes where the residual sits (the contacts a prediction drove into each other)", NULL, fn->relax_start, &fn->relax_start, NULL));
   PetscCall(PetscOptionsReal("-snes_linesearch_relax_fraction", "The region's core: the fewest nodes holding this fraction of |g|^2 after the step", NULL, fn->relax_fraction, &fn->relax_fraction, NULL));
   PetscCall(PetscOptionsInt("-snes_linesearch_relax_layers", "Layers of neighbours added to the region's core", NULL, fn->relax_layers, &fn->relax_layers, NULL));
   PetscCall(PetscOptionsInt("-snes_linesearch_relax_max_nodes", "Largest core to relax alone (0: 5% of the free nodes, at least 50)", NULL, fn->relax_max_nodes, &fn->relax_max_nodes, NULL));
@@ -472,6 +536,7 @@ static PetscErrorCode SetFromOptions(SNESLineSearch ls, PetscOptionItems *PetscO
   PetscCall(PetscOptionsInt("-snes_linesearch_relax_max_it", "Iterations of one relaxation", NULL, fn->relax_max_it, &fn->relax_max_it, NULL));
   PetscOptionsHeadEnd();
   PetscCheck(fn->max_displacement > 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-snes_linesearch_max_displacement %g: expected a positive distance", (double)fn->max_displacement);
+  PetscCheck(fn->mu_start >= 0 && fn->mu_start < 1, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-snes_linesearch_shift %g: expected a number in [0, 1) (times the Hessian's mean diagonal)", (double)fn->mu_start);
   PetscCheck(fn->relax_fraction > 0 && fn->relax_fraction <= 1, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-snes_linesearch_relax_fraction %g: expected a fraction in (0, 1]", (double)fn->relax_fraction);
   PetscCheck(fn->relax_layers >= 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-snes_linesearch_relax_layers %" PetscInt_FMT ": expected a number >= 0", fn->relax_layers);
   PetscCheck(fn->relax_rtol > 0 && fn->relax_rtol < 1, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-snes_linesearch_relax_rtol %g: expected a number in (0, 1)", (double)fn->relax_rtol);
@@ -517,6 +582,8 @@ static PetscErrorCode Create(SNESLineSearch ls)
   fn->cap                 = fn->max_displacement;
   fn->largest_cap         = PETSC_MAX_REAL;
   fn->eliminate           = PETSC_TRUE;
+  fn->relax_start         = PETSC_TRUE;
+  fn->mu_start            = 0;
   fn->limit_contacts      = PETSC_TRUE;
   fn->engage              = PETSC_TRUE;
   fn->relax_fraction      = 0.9;
@@ -577,6 +644,40 @@ PetscErrorCode FNLineSearchStartSolve(SNESLineSearch ls, PetscReal gradient_floo
   if (!fn) PetscFunctionReturn(0);
   fn->cap            = fn->max_displacement;
   fn->gradient_floor = gradient_floor;
+  fn->mu             = 0;
+  fn->mu_growth      = 2;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNLineSearchEndSolve(SNESLineSearch ls)
+{
+  LineSearch_FN *fn = NULL;
+
+  PetscFunctionBeginUser;
+  PetscCall(GetContext(ls, &fn));
+  if (fn) fn->mu = 0;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNLineSearchShiftHessian(SNESLineSearch ls, Mat H)
+{
+  LineSearch_FN *fn = NULL;
+  Vec            d;
+  PetscReal      sum;
+  PetscInt       n;
+
+  PetscFunctionBeginUser;
+  PetscCall(GetContext(ls, &fn));
+  if (!fn) PetscFunctionReturn(0);
+  fn->shift = 0;
+  if (!(fn->mu > 0)) PetscFunctionReturn(0);
+  PetscCall(MatCreateVecs(H, &d, NULL));
+  PetscCall(MatGetDiagonal(H, d));
+  PetscCall(VecNorm(d, NORM_1, &sum));
+  PetscCall(VecGetSize(d, &n));
+  PetscCall(VecDestroy(&d));
+  fn->shift = fn->mu * sum / n;
+  PetscCall(MatShift(H, fn->shift));
   PetscFunctionReturn(0);
 }
 
@@ -591,5 +692,42 @@ PetscErrorCode FNLineSearchGetStats(SNESLineSearch ls, PetscInt *tried, PetscInt
   *tried      = fn->tried;
   *accepted   = fn->accepted;
   *iterations = fn->iterations;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNLineSearchRelaxStart(SNESLineSearch ls, Vec X, PetscReal g_limit)
+{
+  LineSearch_FN     *fn = NULL;
+  SNES               snes;
+  PetscInt           n, max_nodes;
+  PetscReal          gnorm;
+  const PetscScalar *g;
+  PetscScalar       *u;
+  FNRelaxResult      result;
+
+  PetscFunctionBeginUser;
+  PetscCall(GetContext(ls, &fn));
+  if (!fn || !fn->relax || !fn->eliminate || !fn->relax_start) PetscFunctionReturn(0);
+  PetscCall(SNESLineSearchGetSNES(ls, &snes));
+  PetscCall(RegionWork(fn, X, &max_nodes));
+  PetscCall(SNESComputeFunction(snes, X, fn->g_trial));
+  PetscCall(VecNorm(fn->g_trial, NORM_2, &gnorm));
+  if (gnorm <= g_limit) PetscFunctionReturn(0);
+  PetscCall(VecGetArrayRead(fn->g_trial, &g));
+  PetscCall(FNRelaxSelectRegion(fn->relax, g, fn->relax_fraction, max_nodes, fn->relax_layers, &n, fn->region));
+  PetscCall(VecRestoreArrayRead(fn->g_trial, &g));
+  if (!n) PetscFunctionReturn(0); /* the residual is spread: Newton's own */
+  fn->tried++;
+  PetscCall(VecCopy(X, fn->u_trial));
+  PetscCall(VecGetArray(fn->u_trial, &u));
+  PetscCall(FNRelaxSolve(fn->relax, n, fn->region, u, PetscMax(fn->relax_rtol * gnorm, fn->gradient_floor), fn->relax_max_it, fn->cap, &result));
+  PetscCall(VecRestoreArray(fn->u_trial, &u));
+  fn->iterations += result.iterations;
+  /* The relaxation only lowers the energy; kept when it did. */
+  if (!(result.energy_change < 0)) PetscFunctionReturn(0);
+  PetscCall(VecCopy(fn->u_trial, X));
+  fn->accepted++;
+  PetscCall(PetscInfo(ls, "start: relaxed %" PetscInt_FMT " nodes (%" PetscInt_FMT " iterations, region |g| %g -> %g, |g| %g before), energy change %g\n", n, result.iterations, (double)result.initial_gradient_norm, (double)result.gradient_norm,
+                      (double)gnorm, (double)result.energy_change));
   PetscFunctionReturn(0);
 }

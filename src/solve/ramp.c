@@ -385,11 +385,12 @@ static PetscErrorCode StartIncrement(FNRamp ramp, PetscReal from, PetscReal targ
 
 /* Solves at the prescribed strain from ramp->u with `scale` times the
    Newton iterations of an increment, to |g| <= rtol g0 (0: -ramp_rtol),
-   counting accepted stalls and saddles. */
-static PetscErrorCode Solve(FNRamp ramp, PetscInt scale, PetscReal rtol, FNEquilibriumOutcome *out)
+   counting accepted stalls and saddles; predicted: ramp->u is the
+   predictor's guess at a new strain (not a state that broke). */
+static PetscErrorCode Solve(FNRamp ramp, PetscInt scale, PetscReal rtol, PetscBool predicted, FNEquilibriumOutcome *out)
 {
   PetscFunctionBeginUser;
-  PetscCall(FNEquilibriumSolve(ramp->eq, ramp->g0, rtol, scale, out));
+  PetscCall(FNEquilibriumSolve(ramp->eq, ramp->g0, rtol, scale, predicted, out));
   if (out->converged && out->stall) {
     ramp->summary.stalls_accepted++;
     ramp->summary.worst_stall = PetscMax(ramp->summary.worst_stall, out->gradient_norm / ramp->g0);
@@ -498,7 +499,7 @@ static PetscErrorCode Avalanche(FNRamp ramp, FNRampRow *row, FNRampMonitor monit
     PetscCall(VecCopy(ramp->u, ramp->u_start));
     ramp->continuing = PETSC_TRUE;
     PetscCall(FNEnergyEvaluate(ramp->energy, ramp->x, NULL, &E_start, NULL));
-    PetscCall(Solve(ramp, 10, ramp->resolve_rtol, &solve));
+    PetscCall(Solve(ramp, 10, ramp->resolve_rtol, PETSC_FALSE, &solve));
     /* A large avalanche can leave Newton stuck (a failed line search near a
        saddle as the crack opens): restart once from where it stopped, with a
        fresh factor. g0 stays the avalanche's. */
@@ -506,7 +507,7 @@ static PetscErrorCode Avalanche(FNRamp ramp, FNRampRow *row, FNRampMonitor monit
       FNEquilibriumOutcome more;
       PetscCall(FNEquilibriumRequestRefactor(ramp->eq));
       PetscCall(PetscInfo(NULL, "Re-solve after breaking %" PetscInt_FMT " stopped (%s, |g|/g0 %g): restarting from its last iterate\n", n, SNESConvergedReasons[solve.reason], (double)(solve.gradient_norm / ramp->g0)));
-      PetscCall(Solve(ramp, 10, ramp->resolve_rtol, &more));
+      PetscCall(Solve(ramp, 10, ramp->resolve_rtol, PETSC_FALSE, &more));
       more.newton_its += solve.newton_its;
       more.linear_its += solve.linear_its;
       solve = more;
@@ -546,7 +547,7 @@ static PetscErrorCode Avalanche(FNRamp ramp, FNRampRow *row, FNRampMonitor monit
       if ((*ratio < 1 || below) && !clearly_below) {
         FNEquilibriumOutcome tight;
         PetscCall(VecCopy(ramp->u, ramp->u_trial));
-        PetscCall(Solve(ramp, 10, 0, &tight));
+        PetscCall(Solve(ramp, 10, 0, PETSC_FALSE, &tight));
         solve.newton_its += tight.newton_its;
         solve.linear_its += tight.linear_its;
         if (tight.converged) {
@@ -626,7 +627,7 @@ static PetscErrorCode Increment(FNRamp ramp, Walk *w, PetscReal goal, FNRampMoni
   }
   PetscCall(StartIncrement(ramp, w->strain, target, ramp->u_saved));
   PetscCall(VecCopy(ramp->u, ramp->u_start));
-  PetscCall(Solve(ramp, 1, 0, &solve));
+  PetscCall(Solve(ramp, 1, 0, PETSC_TRUE, &solve));
   if (!solve.converged) {
     /* Back to the last equilibrium, with a fresh factor and half the step. */
     PetscCall(ReturnToSaved(ramp, w->strain));

@@ -48,12 +48,22 @@ else echo "not ok ramp_stop_names_the_stuck_region: $(tail -1 "$tmp/log")"; fi
 if awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; if (!("lowest_curvature" in c)) bad = 1; next }
   NR > 2 && !($c["lowest_curvature"] + 0 > -1e-8 && $c["lowest_curvature"] != "") { bad = 1 } END { exit bad }' "$tmp/out/curve.csv"; then echo "ok ramp_lowest_curvature_column"
 else echo "not ok ramp_lowest_curvature_column: $(head -3 "$tmp/out/curve.csv" | tr '\n' '|')"; fi
-for case in "-strain_step -1|-strain_step" "-strain_path 0.1,2|-strain_path" "-terms stretch,bend,link,repulsion,link|-terms: 5 values given" "-ramp_rtol 0|-ramp_rtol" "-ramp_stall_rtol 1|-ramp_stall_rtol" "-cholmod_max_memory 0|-cholmod_max_memory" "-snap_distance 0|-snap_distance" "-ramp_budgets 0|-ramp_budgets"; do
+for case in "-strain_step -1|-strain_step" "-strain_path 0.1,2|-strain_path" "-terms stretch,bend,link,repulsion,link|-terms: 5 values given" "-ramp_rtol 0|-ramp_rtol" "-ramp_stall_rtol 1|-ramp_stall_rtol" "-cholmod_max_memory 0|-cholmod_max_memory" "-snap_distance 0|-snap_distance" "-ramp_budgets 0|-ramp_budgets" "-snes_linesearch_shift -1|-snes_linesearch_shift"; do
   opt=${case%%|*} want=${case#*|}
   # shellcheck disable=SC2086
   if "$bin" ramp -net "$tmp/net.txt" -out "$tmp/bad" $opt > /dev/null 2> "$tmp/err"; then echo "not ok ramp_bad_option $opt: accepted"
   elif [ "$(wc -l < "$tmp/err")" -eq 1 ] && grep -q -- "$want" "$tmp/err"; then echo "ok ramp_bad_option $opt"
   else echo "not ok ramp_bad_option $opt: $(head -c 300 "$tmp/err" | tr '\n' '|')"; fi
+done
+# The step control decides the path to each equilibrium, not the
+# equilibrium: without the start's relaxation, or with the
+# Levenberg-Marquardt shift, the curve is the same to 1e-7 of the stress
+# (the states are solved to |g|/g0 1e-8).
+for variant in "-snes_linesearch_relax_start false" "-snes_linesearch_shift 1e-6"; do
+  # shellcheck disable=SC2086
+  if "$bin" ramp -net "$tmp/net.txt" -out "$tmp/variant" -strain_max 0.02 -strain_step 0.005 $variant > /dev/null 2>&1 &&
+    paste -d, <(cut -d, -f1,2 "$curve") <(cut -d, -f1,2 "$tmp/variant/curve.csv") | awk -F, 'NR > 1 { n++; d = $2 - $4; if (d < 0) d = -d; if ($1 != $3 || d > 1e-7 * ($2 < 0 ? -$2 : $2) + 1e-12) bad = 1 } END { exit bad || n != 5 }'; then echo "ok ramp_step_control_leaves_the_curve $variant"
+  else echo "not ok ramp_step_control_leaves_the_curve $variant: $(paste -d' ' <(cut -d, -f2 "$curve") <(cut -d, -f2 "$tmp/variant/curve.csv") | tr '\n' '|')"; fi
 done
 # A factor larger than the memory it may take is said at the first
 # factorisation, with the preconditioner that fits.
