@@ -84,6 +84,15 @@ typedef struct {
   PetscReal initial_gradient_norm, gradient_norm; /* over the region */
   PetscReal energy_change;                        /* of the whole network */
 } FNRelaxResult;
+
+/* Nielsen's rule (Technical report IMM-REP-1999-05, DTU) for a
+   Levenberg-Marquardt shift after a step the quadratic model predicted
+   with gain ratio rho > 0 (actual decrease over the model's): the factor
+   it shrinks by. The local relaxation and the line search both use it. */
+static inline PetscReal FNMarquardtShrink(PetscReal rho)
+{
+  return PetscMax(1.0 / 3.0, 1 - PetscPowReal(2 * rho - 1, 3));
+}
 /* x: the full positions (3 per node) that evaluations read, shared with the
    caller, whose prescribed nodes the caller keeps current. */
 PetscErrorCode FNRelaxCreate(FNEnergy energy, PetscReal *x, FNRelax *relax);

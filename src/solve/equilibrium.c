@@ -85,9 +85,10 @@ static PetscErrorCode FormGradient(SNES snes, Vec u, Vec g, void *ctx)
 }
 
 /* The exact Hessian (shifted while the line search's Levenberg-Marquardt
-   mu is on, -snes_linesearch_shift: after a cut step), and its element-wise convex part as the matrix the
-   preconditioner is built from: for the CHOLMOD factor assembled only when
-   it will be factored; for a PETSc preconditioner every time (a new pattern
+   mu is on, -snes_linesearch_shift: after a cut step), and its
+   element-wise convex part as the matrix the preconditioner is built from:
+   for the CHOLMOD factor assembled only when it will be factored; for a
+   PETSc preconditioner every time (a new pattern
    clears the matrix, and its finest level may apply the matrix itself),
    the preconditioner rebuilt only when the lagging rule says so. */
 static PetscErrorCode FormHessian(SNES snes, Vec u, Mat J, Mat P, void *ctx)

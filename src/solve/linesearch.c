@@ -417,12 +417,11 @@ static PetscErrorCode ModelCurvature(SNES snes, LineSearch_FN *fn, Vec Y, Vec W,
   PetscFunctionReturn(0);
 }
 
-/* Nielsen's rule (Technical report IMM-REP-1999-05, DTU) for mu from the
-   step just taken: a cut step or an energy that rose at the first trial
-   grows mu (from -snes_linesearch_shift, by a factor that doubles while it
-   goes on); otherwise the gain ratio rho, the first trial's decrease over
-   the model's, shrinks it by max(1/3, 1 - (2 rho - 1)^3), to zero once
-   1e-3 of its start. */
+/* mu from the step just taken: a cut step or an energy that rose at the
+   first trial grows it (from -snes_linesearch_shift, by a factor that
+   doubles while it goes on); otherwise the gain ratio rho, the first
+   trial's decrease over the model's, shrinks it by Nielsen's rule, to zero
+   once 1e-3 of its start. */
 static void UpdateShift(LineSearch_FN *fn, PetscBool cut, PetscReal decrease, PetscReal predicted, PetscReal noise)
 {
   const PetscReal rho = decrease / predicted;
@@ -432,7 +431,7 @@ static void UpdateShift(LineSearch_FN *fn, PetscBool cut, PetscReal decrease, Pe
     fn->mu_growth *= 2;
     return;
   }
-  fn->mu *= predicted > noise ? PetscMax(1.0 / 3.0, 1 - PetscPowReal(2 * rho - 1, 3)) : 1.0 / 3.0;
+  fn->mu *= predicted > noise ? FNMarquardtShrink(rho) : 1.0 / 3.0;
   fn->mu_growth = 2;
   if (fn->mu < 1e-3 * fn->mu_start) fn->mu = 0;
 }
@@ -443,7 +442,7 @@ static PetscErrorCode Apply(SNESLineSearch ls)
   SNES           snes;
   Vec            X, F, Y, W, G;
   PetscReal      E0, E1 = 0, fnorm, gnorm = 0, slope, lambda = 1, lambda_capped, noise, yHy = 0, E_first = 0;
-  PetscBool      accepted = PETSC_FALSE, have_gradient = PETSC_FALSE, gradient_tried = PETSC_FALSE, capped;
+  PetscBool      accepted = PETSC_FALSE, have_gradient = PETSC_FALSE, gradient_tried = PETSC_FALSE, capped, cut;
 
   PetscFunctionBeginUser;
   PetscCall(SNESLineSearchGetSNES(ls, &snes));
@@ -488,9 +487,10 @@ static PetscErrorCode Apply(SNESLineSearch ls)
     if (k == 0 && !gradient_tried && fn->eliminate && fn->relax && (!accepted || gnorm > 0.5 * fnorm)) PetscCall(Eliminate(ls, fn, X, W, G, E0, &E1, lambda * slope, noise, fnorm, &gnorm, &accepted));
     if (accepted) break;
   }
-  if (fn->mu_start > 0) UpdateShift(fn, (PetscBool)(!accepted || gradient_tried || lambda < lambda_capped), E0 - E_first, -(lambda_capped * slope + 0.5 * lambda_capped * lambda_capped * yHy), noise);
+  cut = (PetscBool)(!accepted || gradient_tried || lambda < lambda_capped);
+  if (fn->mu_start > 0) UpdateShift(fn, cut, E0 - E_first, -(lambda_capped * slope + 0.5 * lambda_capped * lambda_capped * yHy), noise);
   /* A capped Newton step taken whole says the model held that far. */
-  if (!accepted || gradient_tried || lambda < lambda_capped)
+  if (cut)
     fn->cap = fn->max_displacement;
   else if (capped)
     fn->cap = PetscMin(2 * fn->cap, fn->largest_cap);

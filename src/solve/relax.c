@@ -274,7 +274,7 @@ PetscErrorCode FNRelaxSolve(FNRelax relax, PetscInt n, const PetscInt region[], 
       else if (predicted > noise) {
         const PetscReal rho = (E - E_trial) / predicted;
         accepted            = (PetscBool)(rho > 1e-4);
-        if (accepted) mu *= PetscMax(1.0 / 3.0, 1 - PetscPowReal(2 * rho - 1, 3));
+        if (accepted) mu *= FNMarquardtShrink(rho);
       } else {
         accepted    = (PetscBool)(E_trial - E <= noise); /* below round-off: judged by the gradient next */
         below_noise = PETSC_TRUE;
