@@ -117,6 +117,9 @@ PetscErrorCode FNLineSearchRegister(void);
    relaxation to use (NULL: none); the CHOLMOD factor for the preconditioned
    gradient (NULL: the KSP's PC); the size beyond which no cap grows. */
 PetscErrorCode FNLineSearchSetEnergy(SNESLineSearch ls, FNEnergy energy, PetscReal *x, FNRelax relax, FNCholmod chol, PetscReal box_size);
+/* The -snes_linesearch_shift used when the option is not given; before
+   SNESSetFromOptions. */
+PetscErrorCode FNLineSearchSetDefaultShift(SNESLineSearch ls, PetscReal shift);
 /* At the start of a solve: the cap back to -snes_linesearch_max_displacement,
    no Levenberg-Marquardt shift, and the gradient norm below which relaxing
    is pointless; at its end no shift (a Hessian formed for another use, the
@@ -163,12 +166,13 @@ typedef struct {
 } FNEquilibriumOutcome;
 
 typedef struct _p_FNEquilibrium *FNEquilibrium;
-/* Reads -ramp_rtol (default_rtol when not given), -ramp_atol,
-   -ramp_stall_rtol, -ramp_refactor_its, -ramp_stability and the solver's
-   -snes_*, -ksp_*, -pc_* options. x: the full positions (3 per node), shared
-   with the caller, who sets the prescribed nodes' entries; the energy's
-   prescribed nodes must be set. */
-PetscErrorCode FNEquilibriumCreate(FNEnergy energy, PetscReal *x, PetscReal default_rtol, FNEquilibrium *eq);
+/* Reads -ramp_rtol, -ramp_atol, -ramp_stall_rtol, -ramp_refactor_its,
+   -ramp_stability and the solver's -snes_*, -ksp_*, -pc_* options; breaking
+   (the states feed break decisions) sets two defaults: -ramp_rtol 1e-6
+   (1e-8 without) and no -snes_linesearch_shift (1e-6 without). x: the full
+   positions (3 per node), shared with the caller, who sets the prescribed
+   nodes' entries; the energy's prescribed nodes must be set. */
+PetscErrorCode FNEquilibriumCreate(FNEnergy energy, PetscReal *x, PetscBool breaking, FNEquilibrium *eq);
 PetscErrorCode FNEquilibriumDestroy(FNEquilibrium *eq);
 /* The free-node unknowns the solve starts from and ends at. */
 PetscErrorCode FNEquilibriumGetSolution(FNEquilibrium eq, Vec *u);

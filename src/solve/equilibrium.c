@@ -240,7 +240,7 @@ static PetscErrorCode ReadOptions(FNEquilibrium eq, PetscReal default_rtol)
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode FNEquilibriumCreate(FNEnergy energy, PetscReal *x, PetscReal default_rtol, FNEquilibrium *eq_out)
+PetscErrorCode FNEquilibriumCreate(FNEnergy energy, PetscReal *x, PetscBool breaking, FNEquilibrium *eq_out)
 {
   FNEquilibrium  eq;
   SNESLineSearch ls;
@@ -256,7 +256,7 @@ PetscErrorCode FNEquilibriumCreate(FNEnergy energy, PetscReal *x, PetscReal defa
   PetscCall(PetscNew(&eq));
   eq->energy = energy;
   eq->x      = x;
-  PetscCall(ReadOptions(eq, default_rtol));
+  PetscCall(ReadOptions(eq, breaking ? 1e-6 : 1e-8));
   PetscCall(PetscMalloc2(3 * energy->net->n_nodes, &eq->gradient, 3 * energy->net->n_nodes, &eq->x_factor));
   PetscCall(FNEnergyHessian(energy, x, &H));
   PetscCall(FNEnergyConvexHessian(energy, x, &H_convex));
@@ -276,6 +276,10 @@ PetscErrorCode FNEquilibriumCreate(FNEnergy energy, PetscReal *x, PetscReal defa
   PetscCall(FNLineSearchRegister());
   PetscCall(SNESGetLineSearch(eq->snes, &ls));
   PetscCall(SNESLineSearchSetType(ls, SNESLINESEARCHFIBRILNET));
+  /* With breaking the shift lands snaps and avalanches in other minima and
+     doubled the quick start's time to failure; without, it carries the
+     paper's 750-fibril scene to 7.6 % in 15 minutes (2.9 % without). */
+  PetscCall(FNLineSearchSetDefaultShift(ls, breaking ? 0 : 1e-6));
   PetscCall(SNESGetKSP(eq->snes, &ksp));
   PetscCall(KSPSetType(ksp, KSPCG));
   /* Inexact Newton with a fixed forcing term: CG to 1e-1 of the gradient

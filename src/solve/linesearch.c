@@ -21,8 +21,8 @@
      Newton pushes them apart only by a factor e in |g| per iteration
      against a power-law wall.
    - Levenberg-Marquardt on the Newton model (FNLineSearchShiftHessian,
-     -snes_linesearch_shift, off by default: with breaking it changed the
-     quick start's path to failure and doubled its time):
+     -snes_linesearch_shift; its default is the equilibrium's to set,
+     FNLineSearchSetDefaultShift, and 0 here):
      after a cut step the Hessian is shifted by mu times its mean diagonal,
      mu grown while steps are cut and faded by the gain ratio (Nielsen's
      rule) back to zero, so the soft modes of a floppy network (curvatures
@@ -526,8 +526,9 @@ static PetscErrorCode SetFromOptions(SNESLineSearch ls, PetscOptionItems *PetscO
   PetscCall(PetscOptionsBool("-snes_linesearch_limit_contacts", "Stop the nodes of a pair the step would bring within the repulsion's floor there (the model does not see contacts out of range)", NULL, fn->limit_contacts, &fn->limit_contacts, NULL));
   PetscCall(PetscOptionsBool("-snes_linesearch_engage", "Add the springs of the contacts a step would engage (out of range, so not in the Newton model) to the model, and solve for the direction again", NULL, fn->engage, &fn->engage, NULL));
   PetscCall(PetscOptionsBool("-snes_linesearch_relax", "Where the whole step fails, relax the few nodes where the residual sits before cutting it (nonlinear elimination)", NULL, fn->eliminate, &fn->eliminate, NULL));
-  PetscCall(PetscOptionsReal("-snes_linesearch_shift", "Levenberg-Marquardt: after a cut step, the Newton model's Hessian shifted by this times its mean diagonal, grown while steps are cut, faded by the gain ratio (0: never)", NULL, fn->mu_start,
-                             &fn->mu_start, NULL));
+  PetscCall(PetscOptionsReal("-snes_linesearch_shift",
+                             "Levenberg-Marquardt: after a cut step, the Newton model's Hessian shifted by this times its mean diagonal, grown while steps are cut, faded by the gain ratio (0: never; default 1e-6, or 0 with breaking)", NULL,
+                             fn->mu_start, &fn->mu_start, NULL));
   PetscCall(PetscOptionsBool("-snes_linesearch_relax_start", "Before a solve's first step, relax alone the few nodes where the residual sits (the contacts a prediction drove into each other)", NULL, fn->relax_start, &fn->relax_start, NULL));
   PetscCall(PetscOptionsReal("-snes_linesearch_relax_fraction", "The region's core: the fewest nodes holding this fraction of |g|^2 after the step", NULL, fn->relax_fraction, &fn->relax_fraction, NULL));
   PetscCall(PetscOptionsInt("-snes_linesearch_relax_layers", "Layers of neighbours added to the region's core", NULL, fn->relax_layers, &fn->relax_layers, NULL));
@@ -632,6 +633,16 @@ PetscErrorCode FNLineSearchSetEnergy(SNESLineSearch ls, FNEnergy energy, PetscRe
   fn->relax       = relax;
   fn->chol        = chol;
   fn->largest_cap = box_size;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNLineSearchSetDefaultShift(SNESLineSearch ls, PetscReal shift)
+{
+  LineSearch_FN *fn = NULL;
+
+  PetscFunctionBeginUser;
+  PetscCall(GetContext(ls, &fn));
+  if (fn) fn->mu_start = shift;
   PetscFunctionReturn(0);
 }
 

@@ -183,7 +183,7 @@ PetscErrorCode FNRampCreate(FNEnergy energy, FNRamp *ramp_out)
      (1e-9 to 4e-8 of the stress, README: error against run time), which
      at 400 fibrils reached the peak in 0.79 of 1e-8's time with the same
      sigma_c to 8 digits. */
-  PetscCall(FNEquilibriumCreate(energy, ramp->x, ramp->fracture ? 1e-6 : 1e-8, &ramp->eq));
+  PetscCall(FNEquilibriumCreate(energy, ramp->x, (PetscBool)(ramp->fracture != NULL), &ramp->eq));
   PetscCall(FNEquilibriumGetSolution(ramp->eq, &ramp->u));
   PetscCall(VecDuplicate(ramp->u, &ramp->u_saved));
   PetscCall(VecDuplicate(ramp->u, &ramp->u_previous));

@@ -56,10 +56,10 @@ for case in "-strain_step -1|-strain_step" "-strain_path 0.1,2|-strain_path" "-t
   else echo "not ok ramp_bad_option $opt: $(head -c 300 "$tmp/err" | tr '\n' '|')"; fi
 done
 # The step control decides the path to each equilibrium, not the
-# equilibrium: without the start's relaxation, or with the
-# Levenberg-Marquardt shift, the curve is the same to 1e-7 of the stress
-# (the states are solved to |g|/g0 1e-8).
-for variant in "-snes_linesearch_relax_start false" "-snes_linesearch_shift 1e-6"; do
+# equilibrium: without the start's relaxation, or without the
+# Levenberg-Marquardt shift (on by default without breaking), the curve is
+# the same to 1e-7 of the stress (the states are solved to |g|/g0 1e-8).
+for variant in "-snes_linesearch_relax_start false" "-snes_linesearch_shift 0"; do
   # shellcheck disable=SC2086
   if "$bin" ramp -net "$tmp/net.txt" -out "$tmp/variant" -strain_max 0.02 -strain_step 0.005 $variant > /dev/null 2>&1 &&
     paste -d, <(cut -d, -f1,2 "$curve") <(cut -d, -f1,2 "$tmp/variant/curve.csv") | awk -F, 'NR > 1 { n++; d = $2 - $4; if (d < 0) d = -d; if ($1 != $3 || d > 1e-7 * ($2 < 0 ? -$2 : $2) + 1e-12) bad = 1 } END { exit bad || n != 5 }'; then echo "ok ramp_step_control_leaves_the_curve $variant"
