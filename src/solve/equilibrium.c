@@ -7,9 +7,9 @@
    networks whose factor does not fit) lagged by the same rule (solve/lag.c),
    or, on a network that spans ranks, a parallel one (solve/distributed.c);
    the line search "fibrilnet" (solve/linesearch.c)
-   relaxes the few nodes a step leaves its quadratic model with, and, with
-   -snes_linesearch_shift, damps the model (Levenberg-Marquardt) while its
-   steps are cut. A state
+   relaxes the few nodes a step leaves its quadratic model with, and
+   (-snes_linesearch_shift, on without breaking) damps the model
+   (Levenberg-Marquardt) while its steps are cut. A state
    converged to -ramp_rtol is then checked to be a minimum: the lowest
    curvature of the Hessian (solve/stability.c); at a saddle the state is
    moved along its negative curvature and solved again. */
@@ -256,6 +256,12 @@ PetscErrorCode FNEquilibriumCreate(FNEnergy energy, PetscReal *x, PetscBool brea
   PetscCall(PetscNew(&eq));
   eq->energy = energy;
   eq->x      = x;
+  /* Without breaking the curve is the product, and 1e-8 gives it to 10
+     digits; with breaking a located break lands up to -break_locate_rtol
+     past its threshold (0.4 % on sigma_c), far above the errors of 1e-6
+     (1e-9 to 4e-8 of the stress, README: error against run time), which
+     at 400 fibrils reached the peak in 0.79 of 1e-8's time with the same
+     sigma_c to 8 digits. */
   PetscCall(ReadOptions(eq, breaking ? 1e-6 : 1e-8));
   PetscCall(PetscMalloc2(3 * energy->net->n_nodes, &eq->gradient, 3 * energy->net->n_nodes, &eq->x_factor));
   PetscCall(FNEnergyHessian(energy, x, &H));

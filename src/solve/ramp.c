@@ -177,12 +177,7 @@ PetscErrorCode FNRampCreate(FNEnergy energy, FNRamp *ramp_out)
   PetscCall(FNEnergySetPrescribed(energy, prescribed));
   PetscCall(PetscFree(prescribed));
   PetscCall(FNFractureCreate(net, &ramp->fracture));
-  /* Without breaking the curve is the product, and 1e-8 gives it to 10
-     digits; with breaking a located break lands up to -break_locate_rtol
-     past its threshold (0.4 % on sigma_c), far above the errors of 1e-6
-     (1e-9 to 4e-8 of the stress, README: error against run time), which
-     at 400 fibrils reached the peak in 0.79 of 1e-8's time with the same
-     sigma_c to 8 digits. */
+  /* Breaking sets the solve's defaults (-ramp_rtol, the shift). */
   PetscCall(FNEquilibriumCreate(energy, ramp->x, (PetscBool)(ramp->fracture != NULL), &ramp->eq));
   PetscCall(FNEquilibriumGetSolution(ramp->eq, &ramp->u));
   PetscCall(VecDuplicate(ramp->u, &ramp->u_saved));
