@@ -684,7 +684,11 @@ PetscErrorCode FNLineSearchShiftHessian(SNESLineSearch ls, Mat H)
   if (!(fn->mu > 0)) PetscFunctionReturn(0);
   PetscCall(MatCreateVecs(H, &d, NULL));
   PetscCall(MatGetDiagonal(H, d));
-  PetscCall(VecNorm(d, NORM_1, &sum));
+  /* Not VecNorm(NORM_1): OpenBLAS's dasum rounds by the array's address
+     (it peels to a 64-byte boundary), so the shift, and the run, would
+     depend on where the heap put d. VecSum is a plain loop. */
+  PetscCall(VecAbs(d));
+  PetscCall(VecSum(d, &sum));
   PetscCall(VecGetSize(d, &n));
   PetscCall(VecDestroy(&d));
   fn->shift = fn->mu * sum / n;

@@ -6,7 +6,8 @@
 # OPENBLAS_NUM_THREADS and OMP_NUM_THREADS set; two runs that stop at the
 # same state leave byte-identical checkpoints; an ensemble writes the same
 # files on 1 and 2 MPI ranks; options.txt records the build and the BLAS
-# threads. Output: "ok NAME" / "not ok NAME: why".
+# threads; the source calls no reduction whose rounding follows an array's
+# address. Output: "ok NAME" / "not ok NAME: why".
 set -u
 cd "$(dirname "$0")/../.." || exit 2
 bin=${FIBRILNET:-bin/fibrilnet}
@@ -63,3 +64,11 @@ if command -v mpirun > /dev/null; then
   for f in $(cd "$tmp/e1" && find . -type f | sort); do cmp -s "$tmp/e1/$f" "$tmp/e2/$f" || why="$why $f"; done
   if [ -s "$tmp/e1/stats/summary.csv" ] && [ -z "$why" ]; then echo "ok reproducible_ensemble_one_and_two_ranks_identical"; else echo "not ok reproducible_ensemble_one_and_two_ranks_identical: differ in${why:- (no statistics)}"; fi
 else echo "ok reproducible_ensemble_one_and_two_ranks_identical # skip: mpirun not installed"; fi
+
+# No reduction whose rounding depends on an array's address: OpenBLAS's
+# dasum (behind VecNorm NORM_1 and BLASasum) peels to a 64-byte boundary, so
+# the same vector at another heap address sums differently, and a run
+# without breaking (where the line search's shift is scaled by the mean
+# diagonal) left other files from run to run.
+found=$(grep -rnE "VecNorm(Begin)?\([^,]*, *NORM_1\b|[ds]asum_?\(|BLASasum" src include)
+if [ -z "$found" ]; then echo "ok reproducible_no_address_dependent_reductions"; else echo "not ok reproducible_no_address_dependent_reductions: $(head -3 <<< "$found" | tr '\n' '|')"; fi
