@@ -164,9 +164,10 @@ static PetscErrorCode PostSolve(KSP ksp, Vec b, Vec x, void *ctx)
    fall since the solve began (a snap on its way to the next minimum may
    travel far with |g| high). A solve that is not progressing ends at its
    budget of iterations (-snes_max_it, times the caller's scale), or, once
-   |g| is within -ramp_stall_rtol of g0, at once as a stall, which
-   FNEquilibriumSolve() accepts; one that progresses goes on, up to
-   -ramp_budgets budgets. */
+   |g| is within -ramp_stall_rtol of g0 and the energy no longer falls
+   beyond round-off, at once as a stall; FNEquilibriumSolve() accepts a
+   stall, or a solve that ends at its budget within -ramp_stall_rtol. One
+   that progresses goes on, up to -ramp_budgets budgets. */
 static PetscErrorCode Converged(SNES snes, PetscInt it, PetscReal xnorm, PetscReal snorm, PetscReal fnorm, SNESConvergedReason *reason, void *ctx)
 {
   FNEquilibrium eq = (FNEquilibrium)ctx;
@@ -190,7 +191,10 @@ static PetscErrorCode Converged(SNES snes, PetscInt it, PetscReal xnorm, PetscRe
       eq->start_energy = E;
     else {
       const PetscBool progressing = (PetscBool)(fnorm < 0.5 * eq->checkpoint_gnorm || eq->checkpoint_energy - E > 1e-3 * (eq->start_energy - E));
-      if (!progressing && fnorm <= eq->stall_rtol * eq->g0) {
+      /* Still above the energy's round-off: a creep that moves, which goes
+         on to its budget (it often picks up and converges), not a stall. */
+      const PetscBool descending = (PetscBool)(eq->checkpoint_energy - E > 1e-10 * PetscAbsReal(E));
+      if (!progressing && !descending && fnorm <= eq->stall_rtol * eq->g0) {
         PetscCall(PetscInfo(snes, "Newton creeps (|g| %g, %g ten iterations ago; energy %g lower): stopped as a stall\n", (double)fnorm, (double)eq->checkpoint_gnorm, (double)(eq->checkpoint_energy - E)));
         *reason = SNES_DIVERGED_MAX_IT;
       } else if (!progressing && it >= eq->budget) {
@@ -213,8 +217,10 @@ static PetscErrorCode ReadOptions(FNEquilibrium eq, PetscReal default_rtol)
   eq->rtol = default_rtol;
   PetscCall(PetscOptionsReal("-ramp_rtol", "Converged when |g| <= ramp_rtol * |g0|, g0 the gradient an increment starts from (at least that of a nominal increment); 1e-8, or 1e-6 with breaking", NULL, eq->rtol, &eq->rtol, NULL));
   eq->stall_rtol = 1e-5;
-  PetscCall(PetscOptionsReal("-ramp_stall_rtol", "A solve whose line search stalls, that runs out of iterations or creeps (|g| not halved in ten), with |g| <= ramp_stall_rtol * |g0| is accepted as an equilibrium (counted and reported; 0: never)",
-                             NULL, eq->stall_rtol, &eq->stall_rtol, NULL));
+  PetscCall(PetscOptionsReal(
+      "-ramp_stall_rtol",
+      "A solve whose line search stalls, that runs out of iterations or creeps (|g| not halved in ten, the energy no longer falling beyond round-off), with |g| <= ramp_stall_rtol * |g0| is accepted as an equilibrium (counted and reported; 0: never)",
+      NULL, eq->stall_rtol, &eq->stall_rtol, NULL));
   eq->atol = 1e-11;
   PetscCall(PetscOptionsReal("-ramp_atol", "Converged when |g| <= ramp_atol (uN), whatever g0", NULL, eq->atol, &eq->atol, NULL));
   eq->refactor_its = 0;
