@@ -66,9 +66,9 @@ if command -v mpirun > /dev/null; then
 else echo "ok reproducible_ensemble_one_and_two_ranks_identical # skip: mpirun not installed"; fi
 
 # No reduction whose rounding depends on an array's address: OpenBLAS's
-# dasum (behind VecNorm NORM_1 and BLASasum) peels to a 64-byte boundary, so
-# the same vector at another heap address sums differently, and a run
-# without breaking (where the line search's shift is scaled by the mean
-# diagonal) left other files from run to run.
-found=$(grep -rnE "VecNorm(Begin)?\([^,]*, *NORM_1\b|[ds]asum_?\(|BLASasum" src include)
+# dasum (behind VecNorm NORM_1 and NORM_1_AND_2, and BLASasum) peels to a
+# 64-byte boundary, so the same vector at another heap address sums
+# differently, and a run without breaking (where the line search's shift is
+# scaled by the mean diagonal) left other files from run to run.
+found=$(grep -rnE "VecNorm(Begin)?\([^,]*, *NORM_1(_AND_2)?\b|[ds]asum_?\(|BLASasum" src include)
 if [ -z "$found" ]; then echo "ok reproducible_no_address_dependent_reductions"; else echo "not ok reproducible_no_address_dependent_reductions: $(head -3 <<< "$found" | tr '\n' '|')"; fi
