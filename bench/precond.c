@@ -3,7 +3,9 @@
    its options; none: fibrilnet's CHOLMOD factor), built from the Hessian's
    convex part as in the ramp. One line: unknowns, the set-up time, CG
    iterations and time to 1e-1 (the Newton step's tolerance) and to 1e-6
-   relative residual, the process's peak memory. The Hessian is the one at
+   relative residual, the peak memory (of all ranks). Under mpirun -n N
+   the ramp's preconditioner over N ranks (solve/distributed.c), -pc_type
+   choosing the parallel one. The Hessian is the one at
    an affine stretch -strain (0.01) along y; the right-hand side is random
    (seed 1: every mode of the error present), or with -rhs gradient the
    negative gradient there (a ramp increment's first Newton solve).
@@ -140,19 +142,21 @@ static double PeakMemoryGB(void)
 
 int main(int argc, char **argv)
 {
-  FNNetwork  net;
-  FNEnergy   energy;
-  PetscBool *prescribed, rigid = PETSC_FALSE, two_level = PETSC_FALSE;
-  PetscReal  E, strain = 0.01, y0 = PETSC_MAX_REAL, *gradient;
-  Mat        H, P;
-  Vec        b, u, coordinates;
-  KSP        ksp;
-  PC         pc;
-  FNCholmod  chol = NULL;
-  PCType     type;
-  PetscInt   n, its[2], metis_parts = 0;
-  double     t0, t_setup, t_solve[2];
-  char       label[64] = "", rhs[16] = "random";
+  FNNetwork   net;
+  FNEnergy    energy;
+  PetscBool  *prescribed, rigid = PETSC_FALSE, two_level = PETSC_FALSE;
+  PetscReal   E, strain = 0.01, y0 = PETSC_MAX_REAL, *gradient;
+  Mat         H, P;
+  Vec         b, u, coordinates;
+  KSP         ksp;
+  PC          pc;
+  FNCholmod   chol = NULL;
+  PCType      type;
+  PetscInt    n, its[2], metis_parts = 0;
+  PetscMPIInt ranks;
+  double      peak;
+  double      t0, t_setup, t_solve[2];
+  char        label[64] = "", rhs[16] = "random";
 
   PetscCall(PetscInitialize(&argc, &argv, NULL, NULL));
   if (openblas_set_num_threads) openblas_set_num_threads(1);
@@ -212,6 +216,17 @@ int main(int argc, char **argv)
   PetscCall(KSPSetFromOptions(ksp));
   PetscCall(PCGetType(pc, &type));
   if (strcmp(type, PCSHELL)) chol = NULL; /* -pc_type replaced the CHOLMOD shell */
+  PetscCallMPI(MPI_Comm_size(PETSC_COMM_WORLD, &ranks));
+  if (ranks > 1) {
+    /* Under mpirun: the ramp's preconditioner over the ranks, -pc_type for
+       the parallel one (default block Jacobi, a CHOLMOD factor per rank). */
+    FNDistributedPC dist;
+    PC              inner;
+    chol = NULL;
+    PetscCall(FNDistributedPCCreate(energy, net->x, PETSC_COMM_WORLD, pc, &dist));
+    PetscCall(FNDistributedPCGetInner(dist, &inner));
+    PetscCall(PCGetType(inner, &type));
+  }
   if (metis_parts > 0) {
     PetscScalar *free_x;
     PetscCall(PetscMalloc1(n, &free_x));
@@ -249,7 +264,9 @@ int main(int argc, char **argv)
     }
     if (reason < 0) its[k] = -its[k]; /* did not converge: negative */
   }
-  PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%-28s %9" PetscInt_FMT " %9.2f %7" PetscInt_FMT " %8.2f %7" PetscInt_FMT " %8.2f %8.2f\n", label[0] ? label : type, n, t_setup, its[0], t_solve[0], its[1], t_solve[1], PeakMemoryGB()));
+  peak = PeakMemoryGB();
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &peak, 1, MPI_DOUBLE, MPI_SUM, PETSC_COMM_WORLD));
+  PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%-28s %9" PetscInt_FMT " %9.2f %7" PetscInt_FMT " %8.2f %7" PetscInt_FMT " %8.2f %8.2f\n", label[0] ? label : type, n, t_setup, its[0], t_solve[0], its[1], t_solve[1], peak));
   PetscCall(KSPDestroy(&ksp));
   PetscCall(VecDestroy(&u));
   PetscCall(VecDestroy(&b));

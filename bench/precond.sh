@@ -13,7 +13,11 @@
 # additive Schwarz over 8 METIS subdomains with CHOLMOD subdomain factors,
 # without and with a coarse space of the subdomains' rigid-body modes (and
 # over 32 with it); ICC(0); Jacobi. ONLY="label ..." runs those rows alone.
-# Usage: [NET=file] [TIMEOUT=s] [ONLY=labels] bench/precond.sh [generation options, default the 1500-fibril network]
+# RANKS=N: instead, the preconditioners over N ranks (one network across
+# them, mpirun -n N) against the one-rank factor: block Jacobi with a
+# CHOLMOD factor per rank (the default there), BDDC (solver-bddc.opts) and
+# BDDC with adaptive constraints, MUMPS's parallel Cholesky, GAMG.
+# Usage: [NET=file] [TIMEOUT=s] [ONLY=labels] [RANKS=N] bench/precond.sh [generation options, default the 1500-fibril network]
 set -eu
 cd "$(dirname "$0")/.."
 make -s bin/fibrilnet build/bench/precond
@@ -41,13 +45,26 @@ candidates=(
   "icc(0)|-pc_type icc"
   "jacobi|-pc_type jacobi"
 )
+ranks=${RANKS:-1}
+if [ "$ranks" -gt 1 ]; then
+  candidates=(
+    "cholmod,1rank|"
+    "bjacobi+cholmod,${ranks}ranks|"
+    "bddc,${ranks}ranks|-options_file petsc-options/solver-bddc.opts"
+    "bddc-adaptive,${ranks}ranks|-options_file petsc-options/solver-bddc.opts -pc_bddc_schur_layers 1 -pc_bddc_adaptive_threshold 10"
+    "mumps,${ranks}ranks|-pc_type cholesky -pc_factor_mat_solver_type mumps"
+    "gamg,${ranks}ranks|-pc_type gamg -pc_gamg_threshold 0.01"
+  )
+fi
 printf "%-28s %9s %9s %7s %8s %7s %8s %8s %8s\n" preconditioner unknowns setup/s its_1e-1 s its_1e-6 s peak_GB ratio
 base=""
 for c in "${candidates[@]}"; do
   label=${c%%|*}
   if [ -n "${ONLY:-}" ] && ! [[ " $ONLY " == *" $label "* ]]; then continue; fi
   # shellcheck disable=SC2086
-  if line=$(timeout -s KILL "$timeout" build/bench/precond -net "$net" -label "$label" ${c#*|} 2> "$tmp/err"); then
+  launch=()
+  [[ "$label" == *",${ranks}ranks" ]] && launch=(env OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun -n "$ranks")
+  if line=$(timeout -s KILL "$timeout" "${launch[@]}" build/bench/precond -net "$net" -label "$label" ${c#*|} 2> "$tmp/err"); then
     # Ratio: (set-up + solve to 1e-1) against the baseline's.
     t=$(echo "$line" | awk '{print $3 + $5}')
     [ -n "$base" ] || base=$t

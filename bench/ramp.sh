@@ -11,8 +11,9 @@
 # largest stress difference between the two curves. RANKS=N runs this build's
 # ramp on N MPI ranks (one network across them), BASELINE_RANKS the
 # baseline's (default 1): BASELINE=bin/fibrilnet RANKS=2 compares 2 ranks
-# with 1 on the same build.
-# Usage: [BASELINE=old/fibrilnet] [RANKS=N] [BASELINE_RANKS=N] [OUT=DIR] bench/ramp.sh [fibrilnet options]
+# with 1 on the same build. OPTIONS="..." are given to this build's ramp
+# only (a solver for several ranks against the one-rank baseline).
+# Usage: [BASELINE=old/fibrilnet] [RANKS=N] [BASELINE_RANKS=N] [OPTIONS=...] [OUT=DIR] bench/ramp.sh [fibrilnet options]
 set -eu
 cd "$(dirname "$0")/.."
 make -s bin/fibrilnet
@@ -47,7 +48,8 @@ totals() {
   awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next } { n += $c["newton_its"]; g += $c["linear_its"]; f = $c["factorizations"]; t = $c["seconds"] } END { print n, g, f, t }' "$tmp/$1/curve.csv"
 }
 
-ramp this "$bin" "${RANKS:-1}" "$@"
+# shellcheck disable=SC2086
+ramp this "$bin" "${RANKS:-1}" "$@" ${OPTIONS:-}
 table this
 if [ -n "${BASELINE:-}" ]; then
   ramp baseline "$BASELINE" "${BASELINE_RANKS:-1}" "$@"

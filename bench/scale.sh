@@ -24,6 +24,7 @@ configs=(
   "gamg|1|-options_file petsc-options/solver-iterative.opts"
   "bjacobi-cholmod|2|"
   "gamg|2|-options_file petsc-options/solver-iterative.opts"
+  "bddc|2|-options_file petsc-options/solver-bddc.opts"
 )
 printf "%-16s %5s %7s %9s %9s %8s %8s %7s %9s %8s\n" solver ranks fibrils unknowns increments s/incr newton/i cg/i builds peak_GB
 for n in $sizes; do

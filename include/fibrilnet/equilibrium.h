@@ -70,10 +70,13 @@ PetscErrorCode FNCholmodRestore(FNCholmod chol, Mat P, const FNCholmodState *sta
    rows to a MATMPIAIJ split by METIS over the ranks and applies a PETSc
    parallel preconditioner of it (-pc_type; default block Jacobi over the
    ranks, a CHOLMOD factor of each block), the result coming back whole to
-   every rank. Set up and applied collectively. */
+   every rank. With -pc_type bddc, BDDC of a MATIS made of each rank's
+   elements, assembled at x, the positions the convex part is assembled at
+   before every set-up. Set up and applied collectively. */
 typedef struct _p_FNDistributedPC *FNDistributedPC;
-PetscErrorCode                     FNDistributedPCCreate(FNEnergy energy, MPI_Comm comm, PC pc, FNDistributedPC *dist);
-/* The parallel preconditioner itself (for its options and statistics). */
+PetscErrorCode                     FNDistributedPCCreate(FNEnergy energy, const PetscReal *x, MPI_Comm comm, PC pc, FNDistributedPC *dist);
+/* The parallel preconditioner itself (for its options and statistics;
+   BDDC's is made again whenever the nodes a rank's elements touch change). */
 PetscErrorCode FNDistributedPCGetInner(FNDistributedPC dist, PC *inner);
 
 /* Local relaxation (nonlinear elimination): the energy minimised over a

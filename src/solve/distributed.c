@@ -10,7 +10,13 @@
    from the serial matrix into the distributed one, applies the parallel
    preconditioner to its share of the right-hand side, which every rank
    holds whole, and receives the whole result back (VecScatterCreateToAll),
-   so every rank goes on with the same numbers. */
+   so every rank goes on with the same numbers.
+   With -pc_type bddc the preconditioner's matrix is instead a MATIS, the
+   sum of each rank's own matrix of its own elements (those whose first free
+   node is its own) over the nodes they touch: BDDC's Neumann problems are
+   those subassembled matrices, and its coarse space is built on the
+   interface between the ranks' elements with the free nodes' rigid-body
+   modes as near-null space. */
 #include "fibrilnet.h"
 #include <metis.h>
 
@@ -25,7 +31,18 @@ struct _p_FNDistributedPC {
   Mat              serial;         /* the serial matrix the layout below was made for */
   PetscObjectState serial_state;   /* and its nonzero state then */
   PetscInt        *column;         /* per value of the owned serial rows: its distributed column */
-  Mat              P;              /* MATMPIAIJ */
+  Mat              P;              /* MATMPIAIJ, or MATIS with BDDC */
+  /* BDDC's subassembly (subassembled): the positions the caller assembles
+     the convex part at, which the ranks' own elements are assembled at too;
+     per term the elements this rank owns; the free nodes they touch with the
+     owned ones (ascending), their unknowns as an IS; the owned elements'
+     convex part in the serial pattern and its local rows and columns. */
+  PetscBool        subassembled;
+  const PetscReal *positions;
+  PetscInt        *element[FN_MAX_TERMS], n_element[FN_MAX_TERMS];
+  PetscInt        *local, n_local;
+  IS               local_dofs;
+  Mat              owned_values, local_matrix;
   PC               inner;
   Vec              b, x, x_all;
   VecScatter       to_all;
@@ -138,6 +155,22 @@ static PetscErrorCode Layout(FNDistributedPC d, Mat S)
   PetscFunctionReturn(0);
 }
 
+/* The shift of the distributed matrix: -cholmod_shift_min times the mean
+   diagonal of the whole matrix, which every rank holds: the same shift on
+   every rank without a reduction. */
+static PetscErrorCode Shift(FNDistributedPC d, Mat S, PetscReal *shift)
+{
+  Vec diagonal;
+
+  PetscFunctionBeginUser;
+  PetscCall(MatCreateVecs(S, &diagonal, NULL));
+  PetscCall(MatGetDiagonal(S, diagonal));
+  PetscCall(VecSum(diagonal, shift));
+  PetscCall(VecDestroy(&diagonal));
+  *shift *= d->shift_min / PetscMax(3 * d->n_free, 1);
+  PetscFunctionReturn(0);
+}
+
 /* The owned rows of S + shift into the distributed matrix. */
 static PetscErrorCode Copy(FNDistributedPC d, Mat S)
 {
@@ -146,17 +179,10 @@ static PetscErrorCode Copy(FNDistributedPC d, Mat S)
   PetscInt           n;
   PetscReal          shift;
   PetscBool          done;
-  Vec                diagonal;
 
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(event_copy, 0, 0, 0, 0));
-  /* The mean diagonal of the whole matrix, which every rank holds: the same
-     shift on every rank without a reduction. */
-  PetscCall(MatCreateVecs(S, &diagonal, NULL));
-  PetscCall(MatGetDiagonal(S, diagonal));
-  PetscCall(VecSum(diagonal, &shift));
-  PetscCall(VecDestroy(&diagonal));
-  shift *= d->shift_min / PetscMax(3 * d->n_free, 1);
+  PetscCall(Shift(d, S, &shift));
   PetscCall(MatGetRowIJ(S, 0, PETSC_FALSE, PETSC_FALSE, &n, &ia, &ja, &done));
   PetscCall(MatSeqAIJGetArrayRead(S, &a));
   for (PetscInt l = 0, v = 0; l < d->n_owned; l++)
@@ -174,6 +200,149 @@ static PetscErrorCode Copy(FNDistributedPC d, Mat S)
   PetscFunctionReturn(0);
 }
 
+/* The parallel preconditioner as the options choose it: unless -pc_type
+   says otherwise, block Jacobi over the ranks with a CHOLMOD factor of each
+   rank's block, the same numbers on every run with the same ranks, which
+   MUMPS's parallel factor (dynamically scheduled) does not give. */
+static PetscErrorCode CreateInner(FNDistributedPC d)
+{
+  PetscBool given;
+
+  PetscFunctionBeginUser;
+  PetscCall(PCDestroy(&d->inner));
+  PetscCall(PCCreate(d->comm, &d->inner));
+  PetscCall(PetscOptionsHasName(NULL, NULL, "-pc_type", &given));
+  if (!given) {
+    PetscCall(PCSetType(d->inner, PCBJACOBI));
+    PetscCall(PetscOptionsHasName(NULL, NULL, "-sub_pc_type", &given));
+    if (!given) PetscCall(PetscOptionsSetValue(NULL, "-sub_pc_type", "cholesky"));
+    PetscCall(PetscOptionsHasName(NULL, NULL, "-sub_pc_factor_mat_solver_type", &given));
+    if (!given) PetscCall(PetscOptionsSetValue(NULL, "-sub_pc_factor_mat_solver_type", "cholmod"));
+  }
+  PetscCall(PCSetFromOptions(d->inner));
+  PetscCall(PetscObjectTypeCompare((PetscObject)d->inner, PCBDDC, &d->subassembled));
+  PetscFunctionReturn(0);
+}
+
+/* This rank's elements, those whose first free node it owns (broken ones
+   left out), and the free nodes they touch with its own; *changed when
+   those nodes differ from the last set-up's. */
+static PetscErrorCode OwnElements(FNDistributedPC d, PetscBool *changed)
+{
+  const FNEnergy e = d->energy;
+  PetscBool     *touched;
+  PetscInt       n = 0;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscCalloc1(d->n_free, &touched));
+  for (PetscInt l = 0; l < d->n_owned; l++) touched[d->owned[l]] = PETSC_TRUE;
+  for (PetscInt t = 0; t < e->n_terms; t++) {
+    const FNTerm   term = e->term[t];
+    const PetscInt npe  = term->npe;
+    PetscCall(PetscFree(d->element[t]));
+    PetscCall(PetscMalloc1(PetscMax(term->n_elements, 1), &d->element[t]));
+    d->n_element[t] = 0;
+    for (PetscInt el = 0; el < term->n_elements; el++) {
+      PetscInt a = 0;
+      while (a < npe && e->dof[term->element[el * npe + a]] < 0) a++;
+      if (a == npe || !Owns(d, e->dof[term->element[el * npe + a]]) || FNTermElementBroken(term, el)) continue;
+      d->element[t][d->n_element[t]++] = el;
+      for (a = 0; a < npe; a++) {
+        const PetscInt f = e->dof[term->element[el * npe + a]];
+        if (f >= 0) touched[f] = PETSC_TRUE;
+      }
+    }
+  }
+  for (PetscInt i = 0; i < d->n_free; i++) n += touched[i];
+  *changed = (PetscBool)(n != d->n_local);
+  for (PetscInt i = 0, l = 0; i < d->n_free && !*changed; i++)
+    if (touched[i] && d->local[l++] != i) *changed = PETSC_TRUE;
+  if (*changed) {
+    PetscCall(PetscFree(d->local));
+    PetscCall(PetscMalloc1(PetscMax(n, 1), &d->local));
+    d->n_local = 0;
+    for (PetscInt i = 0; i < d->n_free; i++)
+      if (touched[i]) d->local[d->n_local++] = i;
+  }
+  PetscCall(PetscFree(touched));
+  PetscFunctionReturn(0);
+}
+
+/* BDDC's matrix: a MATIS over the local nodes (laid out again, with a new
+   BDDC, when they change), whose local matrix is this rank's elements'
+   convex part, shifted as the copy is (MatShift() on a MATIS splits the
+   shift over the ranks that share a node), with the free nodes' rigid-body
+   modes as its near-null space. */
+static PetscErrorCode Subassemble(FNDistributedPC d, Mat S, PetscBool pattern_changed)
+{
+  const PetscInt N             = 3 * d->n_free;
+  PetscBool      local_changed = PETSC_FALSE;
+  PetscReal      shift;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(event_copy, 0, 0, 0, 0));
+  PetscCall(OwnElements(d, &local_changed));
+  /* Laid out again on every rank when it is on any: the layout is collective. */
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &local_changed, 1, MPIU_BOOL, MPI_LOR, d->comm));
+  if (pattern_changed || !d->owned_values) {
+    PetscCall(MatDestroy(&d->owned_values));
+    PetscCall(MatDestroy(&d->local_matrix));
+    PetscCall(MatDuplicate(S, MAT_DO_NOT_COPY_VALUES, &d->owned_values));
+    d->serial = S;
+    PetscCall(MatGetNonzeroState(S, &d->serial_state));
+  }
+  if (local_changed || !d->P) {
+    ISLocalToGlobalMapping map;
+    PetscInt              *dofs, *blocks;
+
+    PetscCall(PetscMalloc2(3 * d->n_local, &dofs, d->n_local, &blocks));
+    for (PetscInt l = 0; l < d->n_local; l++) {
+      blocks[l] = d->position[d->local[l]];
+      for (PetscInt k = 0; k < 3; k++) dofs[3 * l + k] = 3 * d->local[l] + k;
+    }
+    PetscCall(ISDestroy(&d->local_dofs));
+    PetscCall(ISCreateGeneral(PETSC_COMM_SELF, 3 * d->n_local, dofs, PETSC_COPY_VALUES, &d->local_dofs));
+    PetscCall(ISSetBlockSize(d->local_dofs, 3));
+    PetscCall(ISLocalToGlobalMappingCreate(d->comm, 3, d->n_local, blocks, PETSC_COPY_VALUES, &map));
+    PetscCall(PetscFree2(dofs, blocks));
+    PetscCall(MatDestroy(&d->P));
+    PetscCall(MatDestroy(&d->local_matrix));
+    PetscCall(MatCreateIS(d->comm, 3, 3 * d->n_owned, 3 * d->n_owned, N, N, map, map, &d->P));
+    PetscCall(ISLocalToGlobalMappingDestroy(&map));
+    PetscCall(CreateInner(d));
+    PetscCall(PCSetOperators(d->inner, d->P, d->P));
+  }
+  PetscCall(FNEnergyConvexHessianOfElements(d->energy, d->positions, d->element, d->n_element, d->owned_values));
+  PetscCall(MatCreateSubMatrix(d->owned_values, d->local_dofs, d->local_dofs, d->local_matrix ? MAT_REUSE_MATRIX : MAT_INITIAL_MATRIX, &d->local_matrix));
+  PetscCall(MatISSetLocalMat(d->P, d->local_matrix));
+  PetscCall(MatAssemblyBegin(d->P, MAT_FINAL_ASSEMBLY));
+  PetscCall(MatAssemblyEnd(d->P, MAT_FINAL_ASSEMBLY));
+  PetscCall(Shift(d, S, &shift));
+  PetscCall(MatShift(d->P, shift));
+  PetscCall(MatSetOption(d->P, MAT_SPD, PETSC_TRUE));
+  {
+    MatNullSpace modes;
+    Vec          coordinates;
+    PetscScalar *free_x, *c;
+
+    PetscCall(MatCreateVecs(d->P, &coordinates, NULL));
+    PetscCall(VecSetBlockSize(coordinates, 3));
+    PetscCall(PetscMalloc1(N, &free_x));
+    FNEnergyGatherFree(d->energy, d->positions, free_x);
+    PetscCall(VecGetArrayWrite(coordinates, &c));
+    for (PetscInt l = 0; l < d->n_owned; l++)
+      for (PetscInt k = 0; k < 3; k++) c[3 * l + k] = free_x[3 * d->owned[l] + k];
+    PetscCall(VecRestoreArrayWrite(coordinates, &c));
+    PetscCall(PetscFree(free_x));
+    PetscCall(MatNullSpaceCreateRigidBody(coordinates, &modes));
+    PetscCall(MatSetNearNullSpace(d->P, modes));
+    PetscCall(MatNullSpaceDestroy(&modes));
+    PetscCall(VecDestroy(&coordinates));
+  }
+  PetscCall(PetscLogEventEnd(event_copy, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}
+
 static PetscErrorCode SetUp(PC pc)
 {
   FNDistributedPC  d;
@@ -184,8 +353,12 @@ static PetscErrorCode SetUp(PC pc)
   PetscCall(PCShellGetContext(pc, &d));
   PetscCall(PCGetOperators(pc, NULL, &S));
   PetscCall(MatGetNonzeroState(S, &state));
-  if (S != d->serial || state != d->serial_state || !d->P) PetscCall(Layout(d, S));
-  PetscCall(Copy(d, S));
+  if (d->subassembled)
+    PetscCall(Subassemble(d, S, (PetscBool)(S != d->serial || state != d->serial_state)));
+  else {
+    if (S != d->serial || state != d->serial_state || !d->P) PetscCall(Layout(d, S));
+    PetscCall(Copy(d, S));
+  }
   if (!d->b) {
     PetscCall(MatCreateVecs(d->P, &d->x, &d->b));
     PetscCall(VecScatterCreateToAll(d->x, &d->to_all, &d->x_all));
@@ -239,14 +412,18 @@ static PetscErrorCode Destroy(PC pc)
   PetscCall(VecScatterDestroy(&d->to_all));
   PetscCall(PetscFree2(d->position, d->owned));
   PetscCall(PetscFree(d->column));
+  for (PetscInt t = 0; t < FN_MAX_TERMS; t++) PetscCall(PetscFree(d->element[t]));
+  PetscCall(PetscFree(d->local));
+  PetscCall(ISDestroy(&d->local_dofs));
+  PetscCall(MatDestroy(&d->owned_values));
+  PetscCall(MatDestroy(&d->local_matrix));
   PetscCall(PetscFree(d));
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode FNDistributedPCCreate(FNEnergy energy, MPI_Comm comm, PC pc, FNDistributedPC *dist)
+PetscErrorCode FNDistributedPCCreate(FNEnergy energy, const PetscReal *x, MPI_Comm comm, PC pc, FNDistributedPC *dist)
 {
   FNDistributedPC d;
-  PetscBool       given;
 
   PetscFunctionBeginUser;
   if (event_copy < 0) {
@@ -257,24 +434,12 @@ PetscErrorCode FNDistributedPCCreate(FNEnergy energy, MPI_Comm comm, PC pc, FNDi
   PetscCall(PetscNew(&d));
   d->comm      = comm;
   d->energy    = energy;
+  d->positions = x;
   d->n_free    = energy->n_free;
   d->shift_min = 1e-4;
   PetscCall(PetscOptionsGetReal(NULL, NULL, "-cholmod_shift_min", &d->shift_min, NULL));
   PetscCall(Partition(d));
-  PetscCall(PCCreate(comm, &d->inner));
-  /* Unless -pc_type says otherwise, block Jacobi over the ranks with a
-     CHOLMOD factor of each rank's block: the same numbers on every run with
-     the same ranks, which MUMPS's parallel factor (dynamically scheduled)
-     does not give. */
-  PetscCall(PetscOptionsHasName(NULL, NULL, "-pc_type", &given));
-  if (!given) {
-    PetscCall(PCSetType(d->inner, PCBJACOBI));
-    PetscCall(PetscOptionsHasName(NULL, NULL, "-sub_pc_type", &given));
-    if (!given) PetscCall(PetscOptionsSetValue(NULL, "-sub_pc_type", "cholesky"));
-    PetscCall(PetscOptionsHasName(NULL, NULL, "-sub_pc_factor_mat_solver_type", &given));
-    if (!given) PetscCall(PetscOptionsSetValue(NULL, "-sub_pc_factor_mat_solver_type", "cholmod"));
-  }
-  PetscCall(PCSetFromOptions(d->inner));
+  PetscCall(CreateInner(d));
   PetscCall(PCSetType(pc, PCNONE)); /* frees what the serial PC held */
   PetscCall(PCSetType(pc, PCSHELL));
   PetscCall(PCShellSetName(pc, "the convex part's preconditioner over the network's ranks"));

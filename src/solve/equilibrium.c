@@ -309,9 +309,11 @@ PetscErrorCode FNEquilibriumCreate(FNEnergy energy, PetscReal *x, PetscBool brea
   if (ranks > 1) {
     FNDistributedPC dist;
     eq->chol = NULL;
-    PetscCall(FNDistributedPCCreate(energy, energy->net->comm, pc, &dist));
+    PetscCall(FNDistributedPCCreate(energy, x, energy->net->comm, pc, &dist));
     PetscCall(FNDistributedPCGetInner(dist, &built));
   } else if (strcmp(type, PCSHELL)) {
+    PetscCheck(strcmp(type, PCBDDC), PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG,
+               "-pc_type bddc: BDDC splits the network over the ranks of mpirun -n N (N > 1), this run has one; on one rank leave -pc_type out (the CHOLMOD factor) or use -options_file petsc-options/solver-iterative.opts");
     eq->chol = NULL;
     built    = pc;
   } else

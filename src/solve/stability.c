@@ -17,8 +17,23 @@ struct _p_FNStability {
   PC        newton_pc; /* the Newton solve's, or NULL (none) */
   Vec       guess;
   PetscBool have_guess;
-  PetscInt  seed; /* of LOBPCG's random start, drawn anew for each solve */
+  PetscInt  seed;   /* of LOBPCG's random start, drawn anew for each solve */
+  PetscReal ritz;   /* LOBPCG's last approximation of the lowest eigenvalue */
+  PetscBool warned; /* that a check did not converge (said once per run) */
 };
+
+/* Keeps LOBPCG's current approximation: where it does not converge, the
+   Ritz value it reached is the Rayleigh quotient of its iterate, an upper
+   bound of the lowest eigenvalue (its vectors past the converged ones are
+   not in the EPS's basis). */
+static PetscErrorCode KeepRitzValue(EPS eps, PetscInt its, PetscInt nconv, PetscScalar *eigr, PetscScalar *eigi, PetscReal *errest, PetscInt nest, void *ctx)
+{
+  FNStability s = (FNStability)ctx;
+
+  PetscFunctionBeginUser;
+  if (nest > 0) s->ritz = PetscRealPart(eigr[0]);
+  PetscFunctionReturn(0);
+}
 
 static PetscErrorCode ApplyNewtonPC(PC pc, Vec b, Vec x)
 {
@@ -96,6 +111,7 @@ PetscErrorCode FNStabilityCreate(FNCholmod chol, PC newton_pc, FNStability *stab
   } else
     PetscCall(PCSetType(pc, PCNONE));
   PetscCall(EPSSetFromOptions(s->eps));
+  PetscCall(EPSMonitorSet(s->eps, KeepRitzValue, s, NULL));
   *stability_out = s;
   PetscFunctionReturn(0);
 }
@@ -185,6 +201,7 @@ PetscErrorCode FNStabilityLowest(FNStability s, Mat H, PetscReal *lambda, Vec v,
     PetscFunctionReturn(0);
   }
   if (!s->guess) PetscCall(MatCreateVecs(H, &s->guess, NULL));
+  s->ritz = 0;
   PetscCall(EPSSetOperators(s->eps, H, NULL));
   if (s->have_guess) PetscCall(EPSSetInitialSpace(s->eps, 1, &s->guess));
   PetscCall(TrySolve(s, &ok));
@@ -196,25 +213,23 @@ PetscErrorCode FNStabilityLowest(FNStability s, Mat H, PetscReal *lambda, Vec v,
   }
   PetscCall(EPSGetIterationNumber(s->eps, its));
   PetscCall(EPSGetConverged(s->eps, &nconv));
-  if (nconv > 0)
+  if (nconv > 0) {
     PetscCall(EPSGetEigenpair(s->eps, 0, lambda, &ki, s->guess, NULL));
-  else {
-    /* Not converged: the Rayleigh quotient of the current Ritz vector. */
-    BV        bv;
-    Vec       w, Hw;
-    PetscReal num, den;
-    PetscCall(EPSGetBV(s->eps, &bv));
-    PetscCall(BVGetColumn(bv, 0, &w));
-    PetscCall(VecCopy(w, s->guess));
-    PetscCall(BVRestoreColumn(bv, 0, &w));
-    PetscCall(VecDuplicate(s->guess, &Hw));
-    PetscCall(MatMult(H, s->guess, Hw));
-    PetscCall(VecDot(s->guess, Hw, &num));
-    PetscCall(VecDot(s->guess, s->guess, &den));
-    PetscCall(VecDestroy(&Hw));
-    *lambda = den > 0 ? num / den : 0;
+    s->have_guess = PETSC_TRUE;
+  } else {
+    /* Not converged (a preconditioner much weaker than the factor): the
+       Ritz value reached, an upper bound, and the last eigenvector, if
+       any, as the direction and the next start. */
+    PetscInt max_its;
+    PetscCall(EPSGetTolerances(s->eps, NULL, &max_its));
+    *lambda = s->ritz;
+    if (!s->warned)
+      PetscCall(PetscFPrintf(PETSC_COMM_WORLD, PETSC_STDERR,
+                             "fibrilnet: warning: the stability check did not converge in %" PetscInt_FMT
+                             " LOBPCG iterations (-stability_eps_max_it) with this preconditioner; lowest_curvature is then LOBPCG's last Ritz value, an upper bound of the lowest curvature (said once per run)\n",
+                             max_its));
+    s->warned = PETSC_TRUE;
   }
-  s->have_guess = PETSC_TRUE;
   if (v) PetscCall(VecCopy(s->guess, v));
   PetscCall(PetscLogEventEnd(event_stability, 0, 0, 0, 0));
   PetscFunctionReturn(0);

@@ -8,14 +8,16 @@
 # the first rank), options.txt records the ranks, a second 2-rank run gives
 # the same files byte for byte, and a 2-rank run killed after 15 rows and
 # resumed on 2 ranks gives the uninterrupted run's files (resumed on 1, it
-# warns that it agrees only within the solver's tolerance).
+# warns that it agrees only within the solver's tolerance). The same with
+# BDDC (petsc-options/solver-bddc.opts): the curve, the breaks and a
+# resumed run's files.
 # Output: "ok NAME" / "not ok NAME: why" (skipped without mpirun).
 set -u
 cd "$(dirname "$0")/../.." || exit 2
 . tests/e2e/lib/resume.sh
 command -v python3 > /dev/null || { echo "distributed_cli.sh: python3 not found" >&2; exit 2; }
 bin=${FIBRILNET:-bin/fibrilnet}
-tests="distributed_curve_is_the_one_rank_curve distributed_lowest_curvature_agrees distributed_files_written_once distributed_same_files_twice distributed_breaks_are_the_one_rank_breaks distributed_resume_elsewhere_warns distributed_resume_same_files"
+tests="distributed_curve_is_the_one_rank_curve distributed_lowest_curvature_agrees distributed_files_written_once distributed_same_files_twice distributed_breaks_are_the_one_rank_breaks distributed_resume_elsewhere_warns distributed_resume_same_files distributed_bddc_curve_is_the_one_rank_curve distributed_bddc_breaks_are_the_one_rank_breaks distributed_bddc_resume_same_files"
 if ! command -v mpirun > /dev/null; then
   for t in $tests; do echo "ok $t # skip: mpirun not installed"; done
   exit 0
@@ -38,6 +40,11 @@ mpi "$bin" ramp $smooth -out "$tmp/again" > "$tmp/again.log" 2>&1
 "$bin" ramp $breaking -out "$tmp/break1" > "$tmp/break1.log" 2>&1
 # shellcheck disable=SC2086
 mpi "$bin" ramp $breaking -out "$tmp/break2" > "$tmp/break2.log" 2>&1
+bddc="-options_file petsc-options/solver-bddc.opts"
+# shellcheck disable=SC2086
+mpi "$bin" ramp $smooth $bddc -out "$tmp/bddc" > "$tmp/bddc.log" 2>&1
+# shellcheck disable=SC2086
+mpi "$bin" ramp $breaking $bddc -out "$tmp/bddc_break" > "$tmp/bddc_break.log" 2>&1
 TMP="$tmp" python3 - <<'PY'
 import csv, os, re
 TMP = os.environ["TMP"]
@@ -48,15 +55,21 @@ def rows(run, name="curve.csv"):
         return list(csv.DictReader(open(os.path.join(TMP, run, name))))
     except OSError:
         return []
-one, two = rows("one"), rows("two")
-log = open(os.path.join(TMP, "two.log")).read()
-if len(one) < 5 or len(one) != len(two):
-    check("distributed_curve_is_the_one_rank_curve", False, "%d rows against %d: %s" % (len(two), len(one), log[-300:]))
-    check("distributed_lowest_curvature_agrees", False, "no curve")
-else:
+def same_curve(name, one, two, log):
+    """The stress of two curves to 1e-8 of its value at every strain."""
+    if len(one) < 5 or len(one) != len(two):
+        check(name, False, "%d rows against %d: %s" % (len(two), len(one), log[-300:]))
+        return False
     scale = max(abs(float(r["stress"])) for r in one)
     worst = max(abs(float(a["stress"]) - float(b["stress"])) / max(abs(float(a["stress"])), 1e-6 * scale) for a, b in zip(one, two))
-    check("distributed_curve_is_the_one_rank_curve", worst < 1e-8, "stresses differ by %.3g of their value" % worst)
+    check(name, worst < 1e-8, "stresses differ by %.3g of their value" % worst)
+    return True
+one, two = rows("one"), rows("two")
+log = open(os.path.join(TMP, "two.log")).read()
+same_curve("distributed_bddc_curve_is_the_one_rank_curve", one, rows("bddc"), open(os.path.join(TMP, "bddc.log")).read())
+if not same_curve("distributed_curve_is_the_one_rank_curve", one, two, log):
+    check("distributed_lowest_curvature_agrees", False, "no curve")
+else:
     pairs = [(float(a["lowest_curvature"]), float(b["lowest_curvature"])) for a, b in zip(one, two) if a["lowest_curvature"] and b["lowest_curvature"]]
     off = [abs(a - b) / max(abs(a), 1e-9) for a, b in pairs]
     check("distributed_lowest_curvature_agrees", len(pairs) >= 4 and max(off) < 1e-5, "%d pairs, worst relative difference %s" % (len(pairs), max(off) if off else "-"))
@@ -73,30 +86,41 @@ def without_seconds(run):
     return [",".join(v for i, v in enumerate(line.split(",")) if i != column) for line in lines]
 same = without_seconds("two") is not None and without_seconds("two") == without_seconds("again")
 check("distributed_same_files_twice", same, "two 2-rank runs' curve.csv differ")
-b1, b2 = rows("break1", "breaks.csv"), rows("break2", "breaks.csv")
-f1, f2 = rows("break1", "fracture.csv"), rows("break2", "fracture.csv")
-a1, a2 = rows("break1", "avalanches.csv"), rows("break2", "avalanches.csv")
-key = lambda r: (r["avalanche"], r["kind"], r["element"])
-if not (b1 and f1 and f2 and f1[0]["failed"] == "1"):
-    check("distributed_breaks_are_the_one_rank_breaks", False, "a run did not fail: %s" % open(os.path.join(TMP, "break2.log")).read()[-300:])
-else:
+def same_breaks(name, run):
+    """The same (avalanche, kind, element) breaks as one rank, as many avalanches, sigma_c to 1e-6."""
+    b1, b2 = rows("break1", "breaks.csv"), rows(run, "breaks.csv")
+    f1, f2 = rows("break1", "fracture.csv"), rows(run, "fracture.csv")
+    a1, a2 = rows("break1", "avalanches.csv"), rows(run, "avalanches.csv")
+    key = lambda r: (r["avalanche"], r["kind"], r["element"])
+    if not (b1 and f1 and f2 and f1[0]["failed"] == "1"):
+        check(name, False, "a run did not fail: %s" % open(os.path.join(TMP, run + ".log")).read()[-300:])
+        return
     s1, s2 = float(f1[0]["peak_stress_MPa"]), float(f2[0]["peak_stress_MPa"])
-    check("distributed_breaks_are_the_one_rank_breaks", [key(r) for r in b1] == [key(r) for r in b2] and len(a1) == len(a2) and abs(s1 - s2) <= 1e-6 * s1,
+    check(name, [key(r) for r in b1] == [key(r) for r in b2] and len(a1) == len(a2) and abs(s1 - s2) <= 1e-6 * s1,
           "%d breaks against %d, %d avalanches against %d, sigma_c %.10g against %.10g" % (len(b2), len(b1), len(a2), len(a1), s2, s1))
+same_breaks("distributed_breaks_are_the_one_rank_breaks", "break2")
+same_breaks("distributed_bddc_breaks_are_the_one_rank_breaks", "bddc_break")
 PY
 
 # On 2 ranks, killed after 15 rows and resumed on 2 ranks: the same files.
 run="ramp $net -strain_max 0.4 -strain_step 0.04 -break_link_strain 0.1 -break_disorder uniform -failure_stress_fraction 0.7 -checkpoint_interval 0"
-# shellcheck disable=SC2086
-mpi "$bin" $run -out "$tmp/full" > "$tmp/full.log" 2>&1
-# shellcheck disable=SC2086
-interrupt_run "$tmp/killed" KILL more_than_15_rows mpi "$bin" $run -out "$tmp/killed"
-cp -r "$tmp/killed" "$tmp/killed1"
+# resumed_same_files NAME DIR [options]: the check on a run in $tmp/DIR.
+resumed_same_files() {
+  local name=$1 dir=$tmp/$2 why=""
+  shift 2
+  # shellcheck disable=SC2086
+  mpi "$bin" $run "$@" -out "$dir.full" > "$dir.full.log" 2>&1
+  # shellcheck disable=SC2086
+  interrupt_run "$dir" KILL more_than_15_rows mpi "$bin" $run "$@" -out "$dir"
+  [ "$name" = distributed_resume_same_files ] && cp -r "$dir" "$tmp/killed1"
+  mpi "$bin" ramp -resume "$dir" > "$dir.resumed.log" 2>&1
+  grep -q "the sample failed" "$dir.full.log" || why=" the uninterrupted run did not fail: $(tail -c 200 "$dir.full.log")"
+  grep -q "resumed from" "$dir.resumed.log" || why="$why not resumed: $(tail -c 200 "$dir.resumed.log")"
+  why="$why$(files_differing "$dir.full" "$dir")"
+  if [ -z "$why" ]; then echo "ok $name"; else echo "not ok $name: differs in$why"; fi
+}
+resumed_same_files distributed_resume_same_files killed
 "$bin" ramp -resume "$tmp/killed1" > "$tmp/resumed1.log" 2>&1
 if grep -q "warning: the run in .* was on 2 ranks, this one is on 1" "$tmp/resumed1.log"; then echo "ok distributed_resume_elsewhere_warns"; else echo "not ok distributed_resume_elsewhere_warns: $(head -c 300 "$tmp/resumed1.log")"; fi
-mpi "$bin" ramp -resume "$tmp/killed" > "$tmp/resumed.log" 2>&1
-why=""
-grep -q "the sample failed" "$tmp/full.log" || why=" the uninterrupted run did not fail: $(tail -c 200 "$tmp/full.log")"
-grep -q "resumed from" "$tmp/resumed.log" || why="$why not resumed: $(tail -c 200 "$tmp/resumed.log")"
-why="$why$(files_differing "$tmp/full" "$tmp/killed")"
-if [ -z "$why" ]; then echo "ok distributed_resume_same_files"; else echo "not ok distributed_resume_same_files: differs in$why"; fi
+# shellcheck disable=SC2086
+resumed_same_files distributed_bddc_resume_same_files bddc_killed $bddc

@@ -70,6 +70,18 @@ done
 if "$bin" ramp -net "$tmp/net.txt" -out "$tmp/big" -strain_max 0.01 -cholmod_max_memory 1e-9 > /dev/null 2> "$tmp/err"; then echo "not ok ramp_factor_too_large_names_the_way_out: accepted"
 elif [ "$(wc -l < "$tmp/err")" -eq 1 ] && grep -q "more than -cholmod_max_memory 1e-09 GB.*-options_file petsc-options/solver-iterative.opts" "$tmp/err"; then echo "ok ramp_factor_too_large_names_the_way_out"
 else echo "not ok ramp_factor_too_large_names_the_way_out: $(head -c 300 "$tmp/err" | tr '\n' '|')"; fi
+# A stability check that does not converge (here cut to 2 LOBPCG
+# iterations) reports LOBPCG's Ritz value, an upper bound of the converged
+# lowest curvature, and says so once.
+if "$bin" ramp -net "$tmp/net.txt" -out "$tmp/unconverged" -strain_max 0.02 -strain_step 0.005 -stability_eps_max_it 2 > /dev/null 2> "$tmp/err" &&
+  [ "$(grep -c "warning: the stability check did not converge in 2 LOBPCG iterations" "$tmp/err")" -eq 1 ] &&
+  paste -d, <(cut -d, -f15 "$curve") <(cut -d, -f15 "$tmp/unconverged/curve.csv") | awk -F, 'NR > 2 { n++; if ($2 == "" || $2 < $1 * (1 - 1e-6) || $2 > 1e3 * $1 + 1) bad = 1 } END { exit bad || n != 4 }'; then echo "ok ramp_unconverged_stability_check_is_an_upper_bound"
+else echo "not ok ramp_unconverged_stability_check_is_an_upper_bound: $(head -c 200 "$tmp/err" | tr '\n' '|') $(paste -d' ' <(cut -d, -f15 "$curve") <(cut -d, -f15 "$tmp/unconverged/curve.csv") | tr '\n' '|')"; fi
+# BDDC needs the network over several ranks: refused on one, in one line
+# naming what to use instead.
+if "$bin" ramp -net "$tmp/net.txt" -out "$tmp/bddc" -strain_max 0.01 -options_file petsc-options/solver-bddc.opts > /dev/null 2> "$tmp/err"; then echo "not ok ramp_bddc_on_one_rank_refused: accepted"
+elif [ "$(wc -l < "$tmp/err")" -eq 1 ] && grep -q "^fibrilnet: -pc_type bddc: .*mpirun -n N.*solver-iterative.opts" "$tmp/err"; then echo "ok ramp_bddc_on_one_rank_refused"
+else echo "not ok ramp_bddc_on_one_rank_refused: $(head -c 300 "$tmp/err" | tr '\n' '|')"; fi
 # Lists of any length are read whole (PETSc's readers stop silently at the
 # array's size): a path of 33 strains ends at its 33rd, 70 snapshot strains
 # give 70 snapshots.
