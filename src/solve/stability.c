@@ -90,7 +90,7 @@ PetscErrorCode FNStabilityCreate(FNCholmod chol, PC newton_pc, FNStability *stab
   PetscCall(EPSSetDimensions(s->eps, 1, PETSC_DEFAULT, PETSC_DEFAULT));
   PetscCall(EPSLOBPCGSetBlockSize(s->eps, 1));
   PetscCall(EPSSetConvergenceTest(s->eps, EPS_CONV_NORM));
-  PetscCall(EPSSetTolerances(s->eps, 1e-6, 100));
+  PetscCall(EPSSetTolerances(s->eps, 1e-6, 300));
   PetscCall(EPSGetST(s->eps, &st));
   PetscCall(STSetType(st, STPRECOND));
   PetscCall(STGetKSP(st, &ksp));
