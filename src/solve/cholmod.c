@@ -153,6 +153,11 @@ static PetscErrorCode Analyse(FNCholmod chol, Mat A)
 
   PetscFunctionBeginUser;
   if (chol->factor) cholmod_free_factor(&chol->factor, &chol->common);
+  /* The old factor's single-precision copy goes too: kept through the
+     analysis (whose ordering takes some 5 GB at 6000 fibrils) and the new
+     factorisation, it took the process past this machine's 24 GB there. */
+  PetscCall(PetscFree(chol->single));
+  chol->single_size  = 0;
   chol->single_valid = PETSC_FALSE;
   PetscCall(Wrap(A, &csc));
   PetscCall(PetscLogEventBegin(event_analyse, 0, 0, 0, 0));
@@ -168,8 +173,11 @@ static PetscErrorCode Analyse(FNCholmod chol, Mat A)
              unknowns);
   PetscCheck(chol->factor, PETSC_COMM_SELF, PETSC_ERR_LIB, "CHOLMOD analysis failed (status %d)", chol->common.status);
   {
-    /* The factor in double precision, and its single-precision copy. */
-    const double need = chol->common.lnz * (8.0 + (chol->single_solve ? 4.0 : 0.0));
+    /* The factor's values (a supernodal one's with the supernodes'
+       padding) in double precision and their single-precision copy, and
+       the factorisation's update workspace. */
+    const double values = PetscMax((double)chol->factor->xsize, chol->common.lnz);
+    const double need   = values * (8.0 + (chol->single_solve ? 4.0 : 0.0)) + 8.0 * (double)chol->factor->maxcsize;
     PetscCheck(
         need <= chol->max_memory * 1e9, PETSC_COMM_SELF, PETSC_ERR_MEM,
         "the Cholesky factor of this network's Hessian would need %.3g GB, more than -cholmod_max_memory %.3g GB: too large for the direct preconditioner; use the iterative one, -options_file petsc-options/solver-iterative.opts (CG with GAMG)",
