@@ -150,8 +150,6 @@ static PetscErrorCode Layout(FNDistributedPC d, Mat S)
   PetscCall(PetscFree2(d_nnz, o_nnz));
   PetscCall(MatSetOption(d->P, MAT_SPD, PETSC_TRUE)); /* P + a positive shift: definite */
   PetscCall(PCSetOperators(d->inner, d->P, d->P));
-  d->serial = S;
-  PetscCall(MatGetNonzeroState(S, &d->serial_state));
   PetscFunctionReturn(0);
 }
 
@@ -288,8 +286,6 @@ static PetscErrorCode Subassemble(FNDistributedPC d, Mat S, PetscBool pattern_ch
     PetscCall(MatDestroy(&d->owned_values));
     PetscCall(MatDestroy(&d->local_matrix));
     PetscCall(MatDuplicate(S, MAT_DO_NOT_COPY_VALUES, &d->owned_values));
-    d->serial = S;
-    PetscCall(MatGetNonzeroState(S, &d->serial_state));
   }
   if (local_changed || !d->P) {
     ISLocalToGlobalMapping map;
@@ -348,17 +344,22 @@ static PetscErrorCode SetUp(PC pc)
   FNDistributedPC  d;
   Mat              S;
   PetscObjectState state;
+  PetscBool        pattern_changed;
 
   PetscFunctionBeginUser;
   PetscCall(PCShellGetContext(pc, &d));
   PetscCall(PCGetOperators(pc, NULL, &S));
   PetscCall(MatGetNonzeroState(S, &state));
+  pattern_changed = (PetscBool)(S != d->serial || state != d->serial_state);
   if (d->subassembled)
-    PetscCall(Subassemble(d, S, (PetscBool)(S != d->serial || state != d->serial_state)));
+    PetscCall(Subassemble(d, S, pattern_changed));
   else {
-    if (S != d->serial || state != d->serial_state || !d->P) PetscCall(Layout(d, S));
+    if (pattern_changed || !d->P) PetscCall(Layout(d, S));
     PetscCall(Copy(d, S));
   }
+  /* What the layouts above were made for. */
+  d->serial       = S;
+  d->serial_state = state;
   if (!d->b) {
     PetscCall(MatCreateVecs(d->P, &d->x, &d->b));
     PetscCall(VecScatterCreateToAll(d->x, &d->to_all, &d->x_all));
