@@ -17,9 +17,10 @@ struct _p_FNStability {
   PC        newton_pc; /* the Newton solve's, or NULL (none) */
   Vec       guess;
   PetscBool have_guess;
-  PetscInt  seed;   /* of LOBPCG's random start, drawn anew for each solve */
-  PetscReal ritz;   /* LOBPCG's last approximation of the lowest eigenvalue */
-  PetscBool warned; /* that a check did not converge (said once per run) */
+  PetscInt  seed;      /* of LOBPCG's random start, drawn anew for each solve */
+  PetscReal ritz;      /* LOBPCG's last approximation of the lowest eigenvalue */
+  PetscInt  dense_max; /* up to this many unknowns, LAPACK's dense solver instead */
+  PetscBool warned;    /* that a check did not converge (said once per run) */
 };
 
 /* Keeps LOBPCG's current approximation: where it does not converge, the
@@ -82,6 +83,9 @@ PetscErrorCode FNStabilityCreate(FNCholmod chol, PC newton_pc, FNStability *stab
   s->newton_pc = chol ? NULL : newton_pc;
   s->seed      = 1;
   PetscCall(PetscOptionsGetInt(NULL, NULL, "-seed", &s->seed, NULL));
+  s->dense_max = 600;
+  PetscCall(PetscOptionsGetInt(NULL, NULL, "-stability_dense_max", &s->dense_max, NULL));
+  PetscCheck(s->dense_max >= 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-stability_dense_max %" PetscInt_FMT ": expected a number of unknowns >= 0", s->dense_max);
   PetscCall(EPSCreate(PETSC_COMM_SELF, &s->eps));
   PetscCall(EPSSetOptionsPrefix(s->eps, "stability_"));
   PetscCall(EPSSetProblemType(s->eps, EPS_HEP));
@@ -90,7 +94,14 @@ PetscErrorCode FNStabilityCreate(FNCholmod chol, PC newton_pc, FNStability *stab
   PetscCall(EPSSetDimensions(s->eps, 1, PETSC_DEFAULT, PETSC_DEFAULT));
   PetscCall(EPSLOBPCGSetBlockSize(s->eps, 1));
   PetscCall(EPSSetConvergenceTest(s->eps, EPS_CONV_NORM));
-  PetscCall(EPSSetTolerances(s->eps, 1e-6, 300));
+  /* The residual ||Hv - lambda v|| converged to 1e-8 of ||H|| (of order
+     1e3 N/m: stretching and contacts), not SLEPc's 1e-6, which leaves
+     residuals far above the soft modes' curvatures: started from the last
+     state's mode, LOBPCG then stops on a stiffer one (a 750-fibril state:
+     2.8e-4 N/m where the lowest is 2.7e-5; a floppy 100-fibril ramp
+     reported 7.7e-6 where one state's is 3.5e-8, another +1.8e-6 where one
+     is -2.7e-8). 1e-7 still missed that negative one (bench/RESULTS.md). */
+  PetscCall(EPSSetTolerances(s->eps, 1e-8, 300));
   PetscCall(EPSGetST(s->eps, &st));
   PetscCall(STSetType(st, STPRECOND));
   PetscCall(STGetKSP(st, &ksp));
@@ -195,7 +206,7 @@ PetscErrorCode FNStabilityLowest(FNStability s, Mat H, PetscReal *lambda, Vec v,
   PetscCall(PetscLogEventBegin(event_stability, 0, 0, 0, 0));
   PetscCall(MatGetSize(H, &n, NULL));
   *its = 0;
-  if (n <= 600) {
+  if (n <= s->dense_max) {
     PetscCall(LowestDense(H, lambda, v));
     PetscCall(PetscLogEventEnd(event_stability, 0, 0, 0, 0));
     PetscFunctionReturn(0);

@@ -77,6 +77,18 @@ if "$bin" ramp -net "$tmp/net.txt" -out "$tmp/unconverged" -strain_max 0.02 -str
   [ "$(grep -c "warning: the stability check did not converge in 2 LOBPCG iterations" "$tmp/err")" -eq 1 ] &&
   paste -d, <(cut -d, -f15 "$curve") <(cut -d, -f15 "$tmp/unconverged/curve.csv") | awk -F, 'NR > 2 { n++; if ($2 == "" || $2 < $1 * (1 - 1e-6) || $2 > 1e3 * $1 + 1) bad = 1 } END { exit bad || n != 4 }'; then echo "ok ramp_unconverged_stability_check_is_an_upper_bound"
 else echo "not ok ramp_unconverged_stability_check_is_an_upper_bound: $(head -c 200 "$tmp/err" | tr '\n' '|') $(paste -d' ' <(cut -d, -f15 "$curve") <(cut -d, -f15 "$tmp/unconverged/curve.csv") | tr '\n' '|')"; fi
+# The stability check finds the lowest curvature, not a stiffer mode near its
+# start: on a loosely packed network of 2100 unknowns LOBPCG's values equal
+# LAPACK's dense ones (-stability_dense_max) to 1e-5 at every state (with
+# SLEPc's default tolerance they were up to 2 % higher).
+"$bin" generate -options_file petsc-options/paper-1500.opts -fibrils 40 -nodes_per_fibril 26 -box 3.75,4,1.5 -seed 1 -net_out "$tmp/loose.txt" > /dev/null 2>&1
+if "$bin" ramp -net "$tmp/loose.txt" -out "$tmp/lobpcg" -fracture false -strain_max 0.02 > /dev/null 2> "$tmp/err" &&
+  "$bin" ramp -net "$tmp/loose.txt" -out "$tmp/dense" -fracture false -strain_max 0.02 -stability_dense_max 100000 > /dev/null 2>> "$tmp/err" &&
+  paste -d, <(cut -d, -f15 "$tmp/dense/curve.csv") <(cut -d, -f15 "$tmp/lobpcg/curve.csv") | awk -F, 'NR > 2 { n++; d = $2 - $1; if (d < 0) d = -d; if (!($1 > 0) || d > 1e-5 * $1) bad = 1 } END { exit bad || n != 4 }'; then echo "ok ramp_stability_check_finds_the_lowest_curvature"
+else echo "not ok ramp_stability_check_finds_the_lowest_curvature: $(head -c 200 "$tmp/err" | tr '\n' '|') dense, LOBPCG: $(paste -d' ' <(cut -d, -f15 "$tmp/dense/curve.csv") <(cut -d, -f15 "$tmp/lobpcg/curve.csv") | tr '\n' '|')"; fi
+if "$bin" ramp -net "$tmp/net.txt" -out "$tmp/dense_bad" -strain_max 0.01 -stability_dense_max -1 > /dev/null 2> "$tmp/err"; then echo "not ok ramp_stability_dense_max_negative_refused: accepted"
+elif [ "$(wc -l < "$tmp/err")" -eq 1 ] && grep -q "^fibrilnet: -stability_dense_max -1: expected" "$tmp/err"; then echo "ok ramp_stability_dense_max_negative_refused"
+else echo "not ok ramp_stability_dense_max_negative_refused: $(head -c 300 "$tmp/err" | tr '\n' '|')"; fi
 # BDDC needs the network over several ranks: refused on one, in one line
 # naming what to use instead.
 if "$bin" ramp -net "$tmp/net.txt" -out "$tmp/bddc" -strain_max 0.01 -options_file petsc-options/solver-bddc.opts > /dev/null 2> "$tmp/err"; then echo "not ok ramp_bddc_on_one_rank_refused: accepted"
