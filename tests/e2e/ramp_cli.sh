@@ -78,7 +78,7 @@ if "$bin" ramp -net "$tmp/net.txt" -out "$tmp/unconverged" -strain_max 0.02 -str
   paste -d, <(cut -d, -f15 "$curve") <(cut -d, -f15 "$tmp/unconverged/curve.csv") | awk -F, 'NR > 2 { n++; if ($2 == "" || $2 < $1 * (1 - 1e-6) || $2 > 1e3 * $1 + 1) bad = 1 } END { exit bad || n != 4 }'; then echo "ok ramp_unconverged_stability_check_is_an_upper_bound"
 else echo "not ok ramp_unconverged_stability_check_is_an_upper_bound: $(head -c 200 "$tmp/err" | tr '\n' '|') $(paste -d' ' <(cut -d, -f15 "$curve") <(cut -d, -f15 "$tmp/unconverged/curve.csv") | tr '\n' '|')"; fi
 # The stability check finds the lowest curvature, not a stiffer mode near its
-# start: on a loosely packed network of 2100 unknowns LOBPCG's values equal
+# start: on a loosely packed network of 2328 unknowns LOBPCG's values equal
 # LAPACK's dense ones (-stability_dense_max) to 1e-5 at every state (with
 # SLEPc's default tolerance they were up to 2 % higher).
 "$bin" generate -options_file petsc-options/paper-1500.opts -fibrils 40 -nodes_per_fibril 26 -box 3.75,4,1.5 -seed 1 -net_out "$tmp/loose.txt" > /dev/null 2>&1
