@@ -341,7 +341,11 @@ static PetscErrorCode RegionWork(LineSearch_FN *fn, Vec X, PetscInt *max_nodes)
     PetscCall(VecDuplicate(X, &fn->u_trial));
     PetscCall(VecDuplicate(X, &fn->g_trial));
   }
-  *max_nodes = fn->relax_max_nodes > 0 ? fn->relax_max_nodes : PetscMax(50, size / 3 / 20);
+  /* At most 4000 (5 % of the 1500-fibril network's): each relaxation
+     iteration factors the region, and at 12 000 fibrils regions of up to
+     30 000 nodes held an increment past 30 minutes at 16 GB, against 615 s
+     and 7.7 GB with 3750 (bench/RESULTS.md). */
+  *max_nodes = fn->relax_max_nodes > 0 ? fn->relax_max_nodes : PetscMin(PetscMax(50, size / 3 / 20), 4000);
   PetscFunctionReturn(0);
 }
 
@@ -532,7 +536,7 @@ static PetscErrorCode SetFromOptions(SNESLineSearch ls, PetscOptionItems *PetscO
   PetscCall(PetscOptionsBool("-snes_linesearch_relax_start", "Before a solve's first step, relax alone the few nodes where the residual sits (the contacts a prediction drove into each other)", NULL, fn->relax_start, &fn->relax_start, NULL));
   PetscCall(PetscOptionsReal("-snes_linesearch_relax_fraction", "The region's core: the fewest nodes holding this fraction of |g|^2 after the step", NULL, fn->relax_fraction, &fn->relax_fraction, NULL));
   PetscCall(PetscOptionsInt("-snes_linesearch_relax_layers", "Layers of neighbours added to the region's core", NULL, fn->relax_layers, &fn->relax_layers, NULL));
-  PetscCall(PetscOptionsInt("-snes_linesearch_relax_max_nodes", "Largest core to relax alone (0: 5% of the free nodes, at least 50)", NULL, fn->relax_max_nodes, &fn->relax_max_nodes, NULL));
+  PetscCall(PetscOptionsInt("-snes_linesearch_relax_max_nodes", "Largest core to relax alone (0: 5% of the free nodes, at least 50 and at most 4000)", NULL, fn->relax_max_nodes, &fn->relax_max_nodes, NULL));
   PetscCall(PetscOptionsReal("-snes_linesearch_relax_rtol", "Relax the region to this fraction of |g| before the step", NULL, fn->relax_rtol, &fn->relax_rtol, NULL));
   PetscCall(PetscOptionsInt("-snes_linesearch_relax_max_it", "Iterations of one relaxation", NULL, fn->relax_max_it, &fn->relax_max_it, NULL));
   PetscOptionsHeadEnd();
