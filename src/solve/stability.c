@@ -96,7 +96,7 @@ PetscErrorCode FNStabilityCreate(FNCholmod chol, PC newton_pc, FNStability *stab
      with which one did not converge in 300 iterations at 1500 fibrils
      (its Ritz values 0.5-1.4 % above the lowest) and three do in 212 and
      66 (bench/RESULTS.md). */
-  PetscCall(EPSLOBPCGSetBlockSize(s->eps, chol || !newton_pc ? 1 : 3));
+  PetscCall(EPSLOBPCGSetBlockSize(s->eps, s->newton_pc ? 3 : 1));
   PetscCall(EPSSetConvergenceTest(s->eps, EPS_CONV_NORM));
   /* The residual ||Hv - lambda v|| converged to 1e-8 of ||H|| (of order
      1e3 N/m: stretching and contacts), not SLEPc's 1e-6, which leaves

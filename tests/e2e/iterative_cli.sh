@@ -13,6 +13,7 @@
 set -u
 cd "$(dirname "$0")/../.." || exit 2
 . tests/e2e/lib/resume.sh
+. tests/e2e/lib/stability.sh
 command -v python3 > /dev/null || { echo "iterative_cli.sh: python3 not found" >&2; exit 2; }
 bin=${FIBRILNET:-bin/fibrilnet}
 tmp=$(mktemp -d) || exit 2
@@ -72,13 +73,13 @@ if [ -z "$why" ]; then echo "ok iterative_resume_same_files"; else echo "not ok 
 # With GAMG the stability check converges to LAPACK's dense answer: on a
 # loosely packed network of 2328 unknowns, three LOBPCG vectors at a time
 # converge where one alone ran out of its 300 iterations.
-"$bin" generate -options_file petsc-options/paper-1500.opts -fibrils 40 -nodes_per_fibril 26 -box 3.75,4,1.5 -seed 1 -net_out "$tmp/loose.txt" > /dev/null 2>&1
+loose_network "$bin" "$tmp/loose.txt"
 # shellcheck disable=SC2086
 if "$bin" ramp -net "$tmp/loose.txt" $iterative -out "$tmp/loose_gamg" -fracture false -strain_max 0.02 > /dev/null 2> "$tmp/err" &&
   "$bin" ramp -net "$tmp/loose.txt" -out "$tmp/loose_dense" -fracture false -strain_max 0.02 -stability_dense_max 100000 > /dev/null 2>> "$tmp/err" &&
   ! grep -q "did not converge" "$tmp/err" &&
-  paste -d, <(cut -d, -f15 "$tmp/loose_dense/curve.csv") <(cut -d, -f15 "$tmp/loose_gamg/curve.csv") | awk -F, 'NR > 2 { n++; d = $2 - $1; if (d < 0) d = -d; if (!($1 > 0) || d > 1e-5 * $1) bad = 1 } END { exit bad || n != 4 }'; then echo "ok iterative_stability_check_converges"
-else echo "not ok iterative_stability_check_converges: $(head -c 200 "$tmp/err" | tr '\n' '|') dense, GAMG: $(paste -d' ' <(cut -d, -f15 "$tmp/loose_dense/curve.csv") <(cut -d, -f15 "$tmp/loose_gamg/curve.csv") | tr '\n' '|')"; fi
+  lowest_curvatures_agree "$tmp/loose_dense" "$tmp/loose_gamg"; then echo "ok iterative_stability_check_converges"
+else echo "not ok iterative_stability_check_converges: $(head -c 200 "$tmp/err" | tr '\n' '|') dense, GAMG: $(lowest_curvatures "$tmp/loose_dense" "$tmp/loose_gamg")"; fi
 
 # shellcheck disable=SC2086
 if "$bin" ramp $net $iterative -ramp_pc_cost -1 -out "$tmp/bad" > "$tmp/bad.log" 2>&1; then

@@ -5,6 +5,7 @@
 # "not ok NAME: why" per check.
 set -u
 cd "$(dirname "$0")/../.." || exit 2
+. tests/e2e/lib/stability.sh
 bin=${FIBRILNET:-bin/fibrilnet}
 tmp=$(mktemp -d) || exit 2
 trap 'rm -rf "$tmp"' EXIT
@@ -81,11 +82,11 @@ else echo "not ok ramp_unconverged_stability_check_is_an_upper_bound: $(head -c 
 # start: on a loosely packed network of 2328 unknowns LOBPCG's values equal
 # LAPACK's dense ones (-stability_dense_max) to 1e-5 at every state (with
 # SLEPc's default tolerance they were up to 2 % higher).
-"$bin" generate -options_file petsc-options/paper-1500.opts -fibrils 40 -nodes_per_fibril 26 -box 3.75,4,1.5 -seed 1 -net_out "$tmp/loose.txt" > /dev/null 2>&1
+loose_network "$bin" "$tmp/loose.txt"
 if "$bin" ramp -net "$tmp/loose.txt" -out "$tmp/lobpcg" -fracture false -strain_max 0.02 > /dev/null 2> "$tmp/err" &&
   "$bin" ramp -net "$tmp/loose.txt" -out "$tmp/dense" -fracture false -strain_max 0.02 -stability_dense_max 100000 > /dev/null 2>> "$tmp/err" &&
-  paste -d, <(cut -d, -f15 "$tmp/dense/curve.csv") <(cut -d, -f15 "$tmp/lobpcg/curve.csv") | awk -F, 'NR > 2 { n++; d = $2 - $1; if (d < 0) d = -d; if (!($1 > 0) || d > 1e-5 * $1) bad = 1 } END { exit bad || n != 4 }'; then echo "ok ramp_stability_check_finds_the_lowest_curvature"
-else echo "not ok ramp_stability_check_finds_the_lowest_curvature: $(head -c 200 "$tmp/err" | tr '\n' '|') dense, LOBPCG: $(paste -d' ' <(cut -d, -f15 "$tmp/dense/curve.csv") <(cut -d, -f15 "$tmp/lobpcg/curve.csv") | tr '\n' '|')"; fi
+  lowest_curvatures_agree "$tmp/dense" "$tmp/lobpcg"; then echo "ok ramp_stability_check_finds_the_lowest_curvature"
+else echo "not ok ramp_stability_check_finds_the_lowest_curvature: $(head -c 200 "$tmp/err" | tr '\n' '|') dense, LOBPCG: $(lowest_curvatures "$tmp/dense" "$tmp/lobpcg")"; fi
 if "$bin" ramp -net "$tmp/net.txt" -out "$tmp/dense_bad" -strain_max 0.01 -stability_dense_max -1 > /dev/null 2> "$tmp/err"; then echo "not ok ramp_stability_dense_max_negative_refused: accepted"
 elif [ "$(wc -l < "$tmp/err")" -eq 1 ] && grep -q "^fibrilnet: -stability_dense_max -1: expected" "$tmp/err"; then echo "ok ramp_stability_dense_max_negative_refused"
 else echo "not ok ramp_stability_dense_max_negative_refused: $(head -c 300 "$tmp/err" | tr '\n' '|')"; fi
