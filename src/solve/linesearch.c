@@ -53,6 +53,7 @@ typedef struct {
   PetscBool     engage;
   FNEngagements engagements;
   KSP           engage_ksp;
+  PC            newton_pc; /* without the factor: the Newton solve's, for engage_ksp */
   Mat           engage_op;
   Mat           H; /* the Hessian the engaged contacts are added to */
   Vec           engage_rhs, engage_y;
@@ -126,13 +127,19 @@ static PetscErrorCode EngagedMult(Mat A, Vec v, Vec y)
   PetscFunctionReturn(0);
 }
 
+/* The Newton solve's preconditioner as it stands: the CHOLMOD factor, or
+   the PETSc preconditioner its KSP keeps (not rebuilt here: its matrix is
+   the one the Newton direction was solved with). */
 static PetscErrorCode EngagedPC(PC pc, Vec b, Vec x)
 {
   LineSearch_FN *fn;
 
   PetscFunctionBeginUser;
   PetscCall(PCShellGetContext(pc, &fn));
-  PetscCall(FNCholmodApply(fn->chol, b, x));
+  if (fn->chol)
+    PetscCall(FNCholmodApply(fn->chol, b, x));
+  else
+    PetscCall(PCApply(fn->newton_pc, b, x));
   PetscFunctionReturn(0);
 }
 
@@ -172,12 +179,14 @@ static PetscErrorCode Engage(SNES snes, LineSearch_FN *fn, Vec X, Vec F, Vec Y, 
   PetscBool          has, kept, settled = PETSC_FALSE;
 
   PetscFunctionBeginUser;
-  if (!fn->chol) PetscFunctionReturn(0);
-  PetscCall(FNCholmodHasFactor(fn->chol, &has));
-  if (!has) PetscFunctionReturn(0);
+  if (fn->chol) {
+    PetscCall(FNCholmodHasFactor(fn->chol, &has));
+    if (!has) PetscFunctionReturn(0);
+  }
   /* Where the Hessian is indefinite the model has no minimum to balance the
      contacts in (CG would run to its limit): the step stands as it is. */
   PetscCall(SNESGetKSP(snes, &ksp));
+  if (!fn->chol) PetscCall(KSPGetPC(ksp, &fn->newton_pc));
   PetscCall(KSPGetConvergedReason(ksp, &reason));
   if (reason == KSP_DIVERGED_INDEFINITE_MAT) PetscFunctionReturn(0);
   reason = KSP_CONVERGED_ITERATING;

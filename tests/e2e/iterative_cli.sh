@@ -7,8 +7,9 @@
 # iterates (the lagging rule; GAMG's own count of its set-ups says the
 # same); the closing line reports the peak memory; to failure, a run
 # killed after 15 rows and resumed gives the uninterrupted run's files byte
-# for byte; the stability check converges with GAMG too; a negative
-# -ramp_pc_cost is refused.
+# for byte; the stability check converges with GAMG too; a step that
+# engages contacts has its direction solved again with GAMG as with the
+# factor; a negative -ramp_pc_cost is refused.
 # Output: "ok NAME" / "not ok NAME: why".
 set -u
 cd "$(dirname "$0")/../.." || exit 2
@@ -80,6 +81,16 @@ if "$bin" ramp -net "$tmp/loose.txt" $iterative -out "$tmp/loose_gamg" -fracture
   ! grep -q "did not converge" "$tmp/err" &&
   lowest_curvatures_agree "$tmp/loose_dense" "$tmp/loose_gamg"; then echo "ok iterative_stability_check_converges"
 else echo "not ok iterative_stability_check_converges: $(head -c 200 "$tmp/err" | tr '\n' '|') dense, GAMG: $(lowest_curvatures "$tmp/loose_dense" "$tmp/loose_gamg")"; fi
+
+# Contacts a step engages (out of the repulsion's range, so not in the
+# Newton model): their springs added and the direction solved again,
+# preconditioned by GAMG (the quick start's network to 1 %, whose steps
+# engage some with either preconditioner).
+quick="-options_file petsc-options/quick-start.opts -fracture false -strain_max 0.01"
+# shellcheck disable=SC2086
+"$bin" ramp $quick $iterative -info :snes -out "$tmp/engage" > "$tmp/engage.log" 2>&1
+if grep -q "engaged by the step, its direction solved again with their springs (.*, CONVERGED_" "$tmp/engage.log"; then echo "ok iterative_step_engages_contacts"
+else echo "not ok iterative_step_engages_contacts: no engaged contacts resolved with GAMG: $(grep -m1 "engaged by the step" "$tmp/engage.log" | cut -c1-200) $(tail -c 200 "$tmp/engage.log")"; fi
 
 # shellcheck disable=SC2086
 if "$bin" ramp $net $iterative -ramp_pc_cost -1 -out "$tmp/bad" > "$tmp/bad.log" 2>&1; then
