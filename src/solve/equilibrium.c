@@ -328,7 +328,7 @@ PetscErrorCode FNEquilibriumCreate(FNEnergy energy, PetscReal *x, PetscBool brea
     PetscCall(PetscOptionsHasName(NULL, NULL, "-pc_gamg_reuse_interpolation", &given));
     if (is_gamg && !given) PetscCall(PCGAMGSetReuseInterpolation(built, PETSC_FALSE));
     /* On one rank its Galerkin products as R = P^T formed, then R (A P):
-       a third off a set-up at 6000 and 12 000 fibrils for 20-40 % more of
+       a third off a set-up at 1500 to 12 000 fibrils for 20-40 % more of
        its memory (bench/RESULTS.md). Parallel matrices have no such
        algorithm. */
     PetscCall(PetscOptionsHasName(NULL, NULL, "-matptap_via", &given));
