@@ -142,8 +142,9 @@ PetscErrorCode FNLineSearchGetStats(SNESLineSearch ls, PetscInt *tried, PetscInt
 
 /* The lowest curvature of the energy: the smallest eigenvalue of a Hessian
    over free nodes, by LOBPCG preconditioned with a CHOLMOD factor or, when
-   chol is NULL, with the Newton solve's PETSc preconditioner (either may
-   be NULL: none), each call starting from the previous call's eigenvector. */
+   chol is NULL, by generalized Davidson with the Newton solve's PETSc
+   preconditioner (either may be NULL: none), each call starting from the
+   previous call's eigenvector. */
 typedef struct _p_FNStability *FNStability;
 PetscErrorCode                 FNStabilityCreate(FNCholmod chol, PC newton_pc, FNStability *stability);
 PetscErrorCode                 FNStabilityDestroy(FNStability *stability);
@@ -201,7 +202,8 @@ PetscErrorCode FNEquilibriumTangentSolve(FNEquilibrium eq, Vec b, Vec t, PetscRe
 /* The next solve starts with a fresh factor. */
 PetscErrorCode FNEquilibriumRequestRefactor(FNEquilibrium eq);
 /* The solver's state as checkpoint records (util.h): the factor's counters
-   and shift and the positions it was computed at, LOBPCG's last vector. */
+   and shift and the positions it was computed at, the stability check's
+   last vector. */
 PetscErrorCode FNEquilibriumSave(FNEquilibrium eq, FILE *f);
 /* Back into a solver created from the same network and options, after the
    energy's state (FNEnergyLoad) and what is broken: the factor in use is

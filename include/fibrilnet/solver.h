@@ -70,7 +70,7 @@ PetscErrorCode FNRampSetResumePoint(FNRamp ramp, FNRampResumePoint resume_point,
 /* The state at a resume point as checkpoint records (util.h): the walk
    along the path, the unknowns, the predictor, the summary, the fracture,
    the energy's (pattern, contact list) and the solver's (the factor's
-   positions, counters and shift; LOBPCG's last vector). Saving changes
+   positions, counters and shift; the stability check's last vector). Saving changes
    nothing in the run; it holds no clock. The curve rows so far are the
    caller's to save. */
 PetscErrorCode FNRampSave(FNRamp ramp, FILE *f);

@@ -362,6 +362,12 @@ static PetscErrorCode LoadCheckpoint(RampOutput *out, FNRamp ramp, const char di
   PetscFunctionReturn(0);
 }
 
+/* Options PETSc reads only in PetscInitialize (diagnostics, not the run's
+   numbers): set after it, -log_view would end the run with "Must use
+   -log_view" instead of a log. A resumed run has them if its command line
+   gives them. */
+static const char *const startup_only[] = {"-info", "-log_view", "-log_all", "-log_trace", "-malloc_debug", "-malloc_dump", "-malloc_view", "-history"};
+
 /* -resume DIR: the options of the run in DIR/options.txt, each unless the
    command line gives it too (so a resumed run may change, say, -strain_max
    or the solver's options; the checkpoint refuses another network). */
@@ -401,6 +407,7 @@ static PetscErrorCode ApplyRunOptions(const char dir[])
     value = strchr(line, ' ');
     if (value) *value++ = 0;
     PetscCall(PetscStrcmp(name, "-resume", &skip));
+    for (size_t i = 0; i < sizeof(startup_only) / sizeof(startup_only[0]) && !skip; i++) PetscCall(PetscStrcmp(name, startup_only[i], &skip));
     PetscCall(PetscOptionsHasName(NULL, NULL, name, &given));
     if (!skip && !given) PetscCall(PetscOptionsSetValue(NULL, name, value));
   }

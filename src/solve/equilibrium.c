@@ -229,7 +229,7 @@ static PetscErrorCode ReadOptions(FNEquilibrium eq, PetscReal default_rtol)
                             eq->refactor_its, &eq->refactor_its, NULL));
   eq->pc_lag.cost = 40;
   PetscCall(PetscOptionsReal("-ramp_pc_cost", "What building a -pc_type other than the CHOLMOD factor costs, in CG iterations, for the lagging rule", NULL, eq->pc_lag.cost, &eq->pc_lag.cost, NULL));
-  PetscCall(PetscOptionsBool("-ramp_stability", "Check that every equilibrium is a minimum (lowest curvature of the Hessian, LOBPCG) and leave saddles along their negative curvature", NULL, stability, &stability, NULL));
+  PetscCall(PetscOptionsBool("-ramp_stability", "Check that every equilibrium is a minimum (lowest curvature of the Hessian, SLEPc) and leave saddles along their negative curvature", NULL, stability, &stability, NULL));
   eq->budgets = 20;
   PetscCall(PetscOptionsInt("-ramp_budgets", "A solve still progressing (|g| halved or the energy materially lower over ten iterations) at -snes_max_it iterations goes on, up to this many times -snes_max_it", NULL, eq->budgets, &eq->budgets, NULL));
   eq->max_escapes = 5;
@@ -493,7 +493,7 @@ static PetscErrorCode LowestCurvature(FNEquilibrium eq, PetscReal *lambda)
   PetscCall(FNEquilibriumScatter(eq, eq->u));
   PetscCall(FNEnergyHessian(eq->energy, eq->x, &H));
   PetscCall(FNStabilityLowest(eq->stability, H, lambda, eq->v, &its));
-  PetscCall(PetscInfo(eq->snes, "lowest curvature %g N/m (%" PetscInt_FMT " LOBPCG iterations)\n", (double)*lambda, its));
+  PetscCall(PetscInfo(eq->snes, "lowest curvature %g N/m (%" PetscInt_FMT " eigensolver iterations)\n", (double)*lambda, its));
   PetscFunctionReturn(0);
 }
 

@@ -1,9 +1,10 @@
 /* The lowest curvature of the energy at an equilibrium: the smallest
-   eigenvalue of the Hessian over the free nodes, by SLEPc's LOBPCG
-   preconditioned with the preconditioner the Newton solve already has (its
-   CHOLMOD factor, or the PETSc preconditioner -pc_type chose). A
-   negative one says the equilibrium is a saddle, and its eigenvector is the
-   direction to leave it along. */
+   eigenvalue of the Hessian over the free nodes, by a SLEPc eigensolver
+   preconditioned with the preconditioner the Newton solve already has:
+   LOBPCG with its CHOLMOD factor, generalized Davidson with the PETSc
+   preconditioner -pc_type chose (GAMG). A negative one says the
+   equilibrium is a saddle, and its eigenvector is the direction to leave
+   it along. */
 #include "fibrilnet.h"
 #include "fibrilnet/solver.h"
 #include <slepceps.h>
@@ -17,16 +18,16 @@ struct _p_FNStability {
   PC        newton_pc; /* the Newton solve's, or NULL (none) */
   Vec       guess;
   PetscBool have_guess;
-  PetscInt  seed;      /* of LOBPCG's random start, drawn anew for each solve */
-  PetscReal ritz;      /* LOBPCG's last approximation of the lowest eigenvalue */
+  PetscInt  seed;      /* of the eigensolver's random start, drawn anew for each solve */
+  PetscReal ritz;      /* the eigensolver's last approximation of the lowest eigenvalue */
   PetscInt  dense_max; /* up to this many unknowns, LAPACK's dense solver instead */
   PetscBool warned;    /* that a check did not converge (said once per run) */
 };
 
-/* Keeps LOBPCG's current approximation: where it does not converge, the
-   Ritz value it reached is the Rayleigh quotient of its iterate, an upper
-   bound of the lowest eigenvalue (its vectors past the converged ones are
-   not in the EPS's basis). */
+/* Keeps the eigensolver's current approximation: where it does not
+   converge, the Ritz value it reached is the Rayleigh quotient of its
+   iterate, an upper bound of the lowest eigenvalue (its vectors past the
+   converged ones are not in the EPS's basis). */
 static PetscErrorCode KeepRitzValue(EPS eps, PetscInt its, PetscInt nconv, PetscScalar *eigr, PetscScalar *eigi, PetscReal *errest, PetscInt nest, void *ctx)
 {
   FNStability s = (FNStability)ctx;
@@ -89,19 +90,22 @@ PetscErrorCode FNStabilityCreate(FNCholmod chol, PC newton_pc, FNStability *stab
   PetscCall(EPSCreate(PETSC_COMM_SELF, &s->eps));
   PetscCall(EPSSetOptionsPrefix(s->eps, "stability_"));
   PetscCall(EPSSetProblemType(s->eps, EPS_HEP));
-  PetscCall(EPSSetType(s->eps, EPSLOBPCG));
+  /* With a PETSc preconditioner (GAMG, an approximation of the convex
+     part's inverse) LOBPCG on one vector did not converge in 300
+     iterations at 1500 fibrils, on three it took 212 and 66 (each three
+     preconditioner applications) and at 12 000 fibrils ran out of its 300;
+     generalized Davidson, one application per iteration in a growing
+     subspace, took 300 and 75 at 1500 fibrils, 0.65 of LOBPCG's time. With
+     the factor LOBPCG on one vector is the cheaper (bench/RESULTS.md). */
+  PetscCall(EPSSetType(s->eps, s->newton_pc ? EPSGD : EPSLOBPCG));
+  PetscCall(EPSLOBPCGSetBlockSize(s->eps, 1));
   PetscCall(EPSSetWhichEigenpairs(s->eps, EPS_SMALLEST_REAL));
   PetscCall(EPSSetDimensions(s->eps, 1, PETSC_DEFAULT, PETSC_DEFAULT));
-  /* One vector with the factor; three with a PETSc preconditioner (GAMG),
-     with which one did not converge in 300 iterations at 1500 fibrils
-     (its Ritz values 0.5-1.4 % above the lowest) and three do in 212 and
-     66 (bench/RESULTS.md). */
-  PetscCall(EPSLOBPCGSetBlockSize(s->eps, s->newton_pc ? 3 : 1));
   PetscCall(EPSSetConvergenceTest(s->eps, EPS_CONV_NORM));
   /* The residual ||Hv - lambda v|| converged to 1e-8 of ||H|| (of order
      1e3 N/m: stretching and contacts), not SLEPc's 1e-6, which leaves
      residuals far above the soft modes' curvatures: started from the last
-     state's mode, LOBPCG then stops on a stiffer one (a 750-fibril state:
+     state's mode, LOBPCG then stopped on a stiffer one (a 750-fibril state:
      2.8e-4 N/m where the lowest is 2.7e-5; a floppy 100-fibril ramp
      reported 7.7e-6 where one state's is 3.5e-8, another +1.8e-6 where one
      is -2.7e-8). 1e-7 still missed that negative one (bench/RESULTS.md). */
@@ -142,10 +146,10 @@ PetscErrorCode FNStabilityDestroy(FNStability *s)
 }
 
 /* *lambda: the lowest eigenvalue found of H (N/m, for a unit displacement
-   vector), v (may be NULL) its eigenvector; *its the LOBPCG iterations. The
+   vector), v (may be NULL) its eigenvector; *its the eigensolver's iterations. The
    previous call's eigenvector starts the next. */
-/* Small Hessians: LAPACK's dense eigensolver, exact and robust where LOBPCG
-   can break down (a subspace of dimension near n). */
+/* Small Hessians: LAPACK's dense eigensolver, exact and robust where an
+   iterative eigensolver can break down (a subspace of dimension near n). */
 static PetscErrorCode LowestDense(Mat H, PetscReal *lambda, Vec v)
 {
   Mat          D;
@@ -174,6 +178,19 @@ static PetscErrorCode LowestDense(Mat H, PetscReal *lambda, Vec v)
   PetscCall(MatDenseRestoreArray(D, &a));
   PetscCall(MatDestroy(&D));
   PetscFunctionReturn(0);
+}
+
+/* The eigensolver's name for messages (-stability_eps_type may have
+   chosen another). */
+static const char *MethodName(FNStability s)
+{
+  PetscBool lobpcg = PETSC_FALSE, gd = PETSC_FALSE;
+  EPSType   type = NULL;
+
+  (void)EPSGetType(s->eps, &type);
+  (void)PetscObjectTypeCompare((PetscObject)s->eps, EPSLOBPCG, &lobpcg);
+  (void)PetscObjectTypeCompare((PetscObject)s->eps, EPSGD, &gd);
+  return lobpcg ? "LOBPCG" : gd ? "generalized Davidson" : type ? type : "eigensolver";
 }
 
 /* EPSSolve with errors returned, not raised: LOBPCG breaks down when its
@@ -224,7 +241,7 @@ PetscErrorCode FNStabilityLowest(FNStability s, Mat H, PetscReal *lambda, Vec v,
     /* Again from a random start. */
     PetscCall(EPSSetInitialSpace(s->eps, 0, NULL));
     PetscCall(TrySolve(s, &ok));
-    PetscCheck(ok, PETSC_COMM_SELF, PETSC_ERR_LIB, "LOBPCG failed twice on the Hessian's lowest eigenvalue");
+    PetscCheck(ok, PETSC_COMM_SELF, PETSC_ERR_LIB, "%s failed twice on the Hessian's lowest eigenvalue", MethodName(s));
   }
   PetscCall(EPSGetIterationNumber(s->eps, its));
   PetscCall(EPSGetConverged(s->eps, &nconv));
@@ -241,8 +258,8 @@ PetscErrorCode FNStabilityLowest(FNStability s, Mat H, PetscReal *lambda, Vec v,
     if (!s->warned)
       PetscCall(PetscFPrintf(PETSC_COMM_WORLD, PETSC_STDERR,
                              "fibrilnet: warning: the stability check did not converge in %" PetscInt_FMT
-                             " LOBPCG iterations (-stability_eps_max_it) with this preconditioner; lowest_curvature is then LOBPCG's last Ritz value, an upper bound of the lowest curvature (said once per run)\n",
-                             max_its));
+                             " %s iterations (-stability_eps_max_it) with this preconditioner; lowest_curvature is then its last Ritz value, an upper bound of the lowest curvature (said once per run)\n",
+                             max_its, MethodName(s)));
     s->warned = PETSC_TRUE;
   }
   if (v) PetscCall(VecCopy(s->guess, v));

@@ -2,7 +2,7 @@
 # One network on 2 MPI ranks (mpirun -n 2 fibrilnet ramp) against 1, end to
 # end, on a 40-fibril network of 1320 unknowns: without breaking, solved to
 # -ramp_rtol 1e-10, the curve is the one-rank curve to 1e-8 at every strain
-# and the lowest curvatures agree to 1e-5 (LOBPCG converges to 1e-6); with breaking (every state to
+# and the lowest curvatures agree to 1e-5; with breaking (every state to
 # -ramp_rtol 1e-10, breaks located to 1e-6), the same elements break in the
 # same avalanches and sigma_c agrees to 1e-6; the files are written once (by
 # the first rank), options.txt records the ranks, a second 2-rank run gives

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The ramp with a PETSc preconditioner instead of the CHOLMOD factor
 # (petsc-options/solver-iterative.opts), end to end, on a 40-fibril network
-# of 1320 unknowns (LOBPCG, not the dense eigensolver, checks stability):
+# of 1320 unknowns (generalized Davidson, not the dense eigensolver, checks
+# stability):
 # without breaking its curve is the CHOLMOD run's to 1e-6 and its lowest
 # curvatures agree; the preconditioner is rebuilt far less often than Newton
 # iterates (the lagging rule; GAMG's own count of its set-ups says the
@@ -72,8 +73,8 @@ why="$why$(files_differing "$tmp/full" "$tmp/killed")"
 if [ -z "$why" ]; then echo "ok iterative_resume_same_files"; else echo "not ok iterative_resume_same_files: differs in$why"; fi
 
 # With GAMG the stability check converges to LAPACK's dense answer: on a
-# loosely packed network of 2328 unknowns, three LOBPCG vectors at a time
-# converge where one alone ran out of its 300 iterations.
+# loosely packed network of 2328 unknowns, generalized Davidson converges
+# where LOBPCG on one vector ran out of its 300 iterations.
 loose_network "$bin" "$tmp/loose.txt"
 # shellcheck disable=SC2086
 if "$bin" ramp -net "$tmp/loose.txt" $iterative -out "$tmp/loose_gamg" -fracture false -strain_max 0.02 > /dev/null 2> "$tmp/err" &&
