@@ -144,7 +144,14 @@ static PetscErrorCode Layout(FNDistributedPC d, Mat S)
     }
   PetscCall(MatRestoreRowIJ(S, 0, PETSC_FALSE, PETSC_FALSE, &n, &ia, &ja, &done));
   PetscCall(MatDestroy(&d->P));
-  PetscCall(MatCreateAIJ(d->comm, 3 * d->n_owned, 3 * d->n_owned, N, N, 0, d_nnz, 0, o_nnz, &d->P));
+  /* Blocks of 3 (a node's unknowns), as the serial matrix has them: GAMG
+     aggregates nodes, not single unknowns, and takes the three
+     translations as its near-null space. */
+  PetscCall(MatCreate(d->comm, &d->P));
+  PetscCall(MatSetSizes(d->P, 3 * d->n_owned, 3 * d->n_owned, N, N));
+  PetscCall(MatSetBlockSize(d->P, 3));
+  PetscCall(MatSetType(d->P, MATMPIAIJ));
+  PetscCall(MatMPIAIJSetPreallocation(d->P, 0, d_nnz, 0, o_nnz));
   PetscCall(MatSetOption(d->P, MAT_NO_OFF_PROC_ENTRIES, PETSC_TRUE));
   PetscCall(MatSetOption(d->P, MAT_NEW_NONZERO_ALLOCATION_ERR, PETSC_TRUE));
   PetscCall(PetscFree2(d_nnz, o_nnz));

@@ -10,14 +10,15 @@
 # resumed on 2 ranks gives the uninterrupted run's files (resumed on 1, it
 # warns that it agrees only within the solver's tolerance). The same with
 # BDDC (petsc-options/solver-bddc.opts): the curve, the breaks and a
-# resumed run's files.
+# resumed run's files. With GAMG (solver-iterative.opts) 2 ranks take no
+# more CG iterations than one (within 10 %).
 # Output: "ok NAME" / "not ok NAME: why" (skipped without mpirun).
 set -u
 cd "$(dirname "$0")/../.." || exit 2
 . tests/e2e/lib/resume.sh
 command -v python3 > /dev/null || { echo "distributed_cli.sh: python3 not found" >&2; exit 2; }
 bin=${FIBRILNET:-bin/fibrilnet}
-tests="distributed_curve_is_the_one_rank_curve distributed_lowest_curvature_agrees distributed_files_written_once distributed_same_files_twice distributed_breaks_are_the_one_rank_breaks distributed_resume_elsewhere_warns distributed_resume_same_files distributed_bddc_curve_is_the_one_rank_curve distributed_bddc_breaks_are_the_one_rank_breaks distributed_bddc_resume_same_files"
+tests="distributed_curve_is_the_one_rank_curve distributed_lowest_curvature_agrees distributed_files_written_once distributed_same_files_twice distributed_breaks_are_the_one_rank_breaks distributed_resume_elsewhere_warns distributed_resume_same_files distributed_bddc_curve_is_the_one_rank_curve distributed_bddc_breaks_are_the_one_rank_breaks distributed_bddc_resume_same_files distributed_gamg_iterates_as_one_rank"
 if ! command -v mpirun > /dev/null; then
   for t in $tests; do echo "ok $t # skip: mpirun not installed"; done
   exit 0
@@ -45,6 +46,13 @@ bddc="-options_file petsc-options/solver-bddc.opts"
 mpi "$bin" ramp $smooth $bddc -out "$tmp/bddc" > "$tmp/bddc.log" 2>&1
 # shellcheck disable=SC2086
 mpi "$bin" ramp $breaking $bddc -out "$tmp/bddc_break" > "$tmp/bddc_break.log" 2>&1
+# GAMG over the ranks aggregates as on one rank (the distributed copy of
+# the convex part in blocks of a node's 3 unknowns).
+gamg="$net -strain_max 0.04 -fracture false -options_file petsc-options/solver-iterative.opts"
+# shellcheck disable=SC2086
+"$bin" ramp $gamg -out "$tmp/gamg1" > "$tmp/gamg1.log" 2>&1
+# shellcheck disable=SC2086
+mpi "$bin" ramp $gamg -out "$tmp/gamg2" > "$tmp/gamg2.log" 2>&1
 TMP="$tmp" python3 - <<'PY'
 import csv, os, re
 TMP = os.environ["TMP"]
@@ -98,6 +106,10 @@ def same_breaks(name, run):
     s1, s2 = float(f1[0]["peak_stress_MPa"]), float(f2[0]["peak_stress_MPa"])
     check(name, [key(r) for r in b1] == [key(r) for r in b2] and len(a1) == len(a2) and abs(s1 - s2) <= 1e-6 * s1,
           "%d breaks against %d, %d avalanches against %d, sigma_c %.10g against %.10g" % (len(b2), len(b1), len(a2), len(a1), s2, s1))
+def linear_its(run):
+    return sum(int(r["linear_its"]) for r in rows(run))
+g1, g2 = linear_its("gamg1"), linear_its("gamg2")
+check("distributed_gamg_iterates_as_one_rank", len(rows("gamg2")) == 9 and 0 < g2 <= 1.1 * g1, "CG iterations %d on 2 ranks against %d on one, %d rows" % (g2, g1, len(rows("gamg2"))))
 same_breaks("distributed_breaks_are_the_one_rank_breaks", "break2")
 same_breaks("distributed_bddc_breaks_are_the_one_rank_breaks", "bddc_break")
 PY
