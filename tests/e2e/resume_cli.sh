@@ -53,6 +53,7 @@ done
 if interrupt stopped INT after_30_rows; then echo "not ok resume_sigint_stops_with_error_status: exit 0"; else echo "ok resume_sigint_stops_with_error_status"; fi
 if grep -q "continue with: fibrilnet ramp -resume" "$tmp/stopped.log" && grep -q "interrupted at strain" "$tmp/stopped.err" && [ -s "$tmp/stopped/checkpoint.bin" ]; then echo "ok resume_sigint_writes_checkpoint"; else echo "not ok resume_sigint_writes_checkpoint: $(tail -c 300 "$tmp/stopped.err")"; fi
 if "$bin" ramp -resume "$tmp/stopped" > "$tmp/stopped2.log" 2> "$tmp/err"; then echo "ok resume_after_sigint_runs"; else echo "not ok resume_after_sigint_runs: $(head -c 300 "$tmp/err")"; fi
+same_as_uninterrupted stopped
 
 # A run with -log_view, resumed without it: the options PETSc reads only at
 # start-up are not carried over (set after it, -log_view ended the resumed
@@ -60,7 +61,6 @@ if "$bin" ramp -resume "$tmp/stopped" > "$tmp/stopped2.log" 2> "$tmp/err"; then 
 # shellcheck disable=SC2086
 interrupt_run "$tmp/logged" INT after_30_rows "$bin" $run -log_view ":$tmp/logged.txt" -out "$tmp/logged"
 if "$bin" ramp -resume "$tmp/logged" > "$tmp/logged2.log" 2> "$tmp/err" && ! grep -q "log_view" "$tmp/err"; then echo "ok resume_leaves_startup_options_out"; else echo "not ok resume_leaves_startup_options_out: $(head -c 300 "$tmp/err")"; fi
-same_as_uninterrupted stopped
 
 # Refusals: one line each, naming the file and what is wrong.
 refuse() {
