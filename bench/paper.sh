@@ -11,6 +11,11 @@
 #   orientation, energy   750 and 1500 fibrils, seed 1, observables (angles,
 #                         energy per fibril and per link) at 0, EMAX_750 / 2
 #                         and EMAX_750, and at 1500 also EMAX_1500
+#   orientation at 12 000 with N12000=1 (or FULL=1): the paper's largest
+#                         network (paper-12000.opts, with
+#                         solver-iterative.opts: its factor does not fit) to
+#                         EMAX_12000 = 0.1, angles every 2 %; some 6 hours on
+#                         one core, so it runs first, beside the other ramps
 #   cross-linking         p = 0.5, 0.75, 1 at 750 fibrils (at 0.25 that
 #                         network creeps from 0.7 % strain), p = 0.5, 1 and
 #                         k_l = 13.3, 1330 N/m at 1500; E* from analyze's fit
@@ -41,10 +46,13 @@
 # A run again with the same settings keeps the scenes and samples done (an
 # interrupted sweep goes on); other settings are refused until DIR/runs is
 # removed.
+# A scene whose ramp the sweep's own end cut short (killed, or the machine
+# stopped) goes on from its checkpoint.
 #
 # Usage: bench/paper.sh [-o DIR]
-# Environment: FIBRILNET (binary), RANKS, FULL=1, REPLOT=1 (figures and
-#   report again from DIR/runs, nothing run), EMAX_750, EMAX_1500,
+# Environment: FIBRILNET (binary), RANKS, FULL=1, N12000=1, REPLOT=1 (figures
+#   and report again from DIR/runs, nothing run), EMAX_750, EMAX_1500,
+#   EMAX_12000, SCENE_TIMEOUT (s, 1800), SCENE_TIMEOUT_12000 (s, 43200),
 #   SPREAD_SAMPLES, SPREAD_EMAX, FRACTURE_SAMPLES, RATE=0 (no LAMMPS
 #   comparison), SMOKE=1 (tiny networks in place of the paper's: checks the
 #   script end to end in a minute; its numbers mean nothing).
@@ -63,17 +71,21 @@ mkdir -p "$runs" "$tables"
 
 p750=(-options_file petsc-options/paper-750.opts)
 p1500=(-options_file petsc-options/paper-1500.opts)
+p12000=(-options_file petsc-options/paper-12000.opts -options_file petsc-options/solver-iterative.opts)
 strength=(-options_file petsc-options/paper-1500.opts -fibrils 400 -box 7.5,8,3.75 -break_grip_margin 0 -failure_stress_fraction 0.95)
 if [ "${SMOKE:-0}" = 1 ]; then
   small=(-nodes_per_fibril 11 -box 1.2,2.4,1.2 -grip_width 0.3 -link_dist 0.3 -link_k 13.3 -repulsion wca -seed 1)
   p750=(-fibrils 30 "${small[@]}")
   p1500=(-fibrils 45 "${small[@]}")
+  p12000=(-fibrils 60 "${small[@]}" -options_file petsc-options/solver-iterative.opts)
   strength=(-fibrils 40 "${small[@]}" -strain_max 0.4 -strain_step 0.04 -break_link_strain 0.1 -break_disorder uniform -failure_stress_fraction 0.7)
 fi
 # the ramps' end at each size: the half-density network's solve crawls past
 # 2.5 % strain (doc/ramp.md, Limits)
 emax_750=${EMAX_750:-0.02}
 emax_1500=${EMAX_1500:-0.04}
+emax_12000=${EMAX_12000:-0.1}
+n12000=${N12000:-$full}
 spread_samples=${SPREAD_SAMPLES:-4}
 spread_emax=${SPREAD_EMAX:-0.02}
 fracture_samples=${FRACTURE_SAMPLES:-8}
@@ -99,9 +111,9 @@ fi
 # REPLOT=1 takes the settings the runs were made with
 if [ "$replot" = 1 ]; then
   [ -s "$runs/settings" ] || { echo "paper: REPLOT=1 needs the runs of an earlier sweep in $runs" >&2; exit 1; }
-  read -r emax_750 emax_1500 spread_samples spread_emax fracture_samples ranks probs_750 ks_750 probs_1500 ks_1500 bilinear strength_fibrils < "$runs/settings"
+  read -r emax_750 emax_1500 spread_samples spread_emax fracture_samples ranks probs_750 ks_750 probs_1500 ks_1500 bilinear strength_fibrils n12000 emax_12000 < "$runs/settings"
 else
-  settings="$emax_750 $emax_1500 $spread_samples $spread_emax $fracture_samples $ranks $probs_750 $ks_750 $probs_1500 $ks_1500 $bilinear $strength_fibrils"
+  settings="$emax_750 $emax_1500 $spread_samples $spread_emax $fracture_samples $ranks $probs_750 $ks_750 $probs_1500 $ks_1500 $bilinear $strength_fibrils $n12000 $emax_12000"
   if [ -s "$runs/settings" ] && [ "$(cat "$runs/settings")" != "$settings" ]; then
     echo "paper: the runs in $runs were made with other settings ($(cat "$runs/settings"), now $settings): remove $runs or run with those" >&2
     exit 1
@@ -116,8 +128,10 @@ fi
 # the 750-fibril end (so the sizes compare at one strain) and at the end.
 observe_750=0,$(awk -v e="$emax_750" 'BEGIN { printf "%g", e / 2 }'),$emax_750
 if [ "$emax_750" = "$emax_1500" ]; then observe_1500=$observe_750; else observe_1500=0,$emax_750,$emax_1500; fi
+# at 12 000 every 2 % (and the end)
+observe_12000=$(awk -v e="$emax_12000" 'BEGIN { s = "0"; for (i = 1; 0.02 * i < e - 1e-9; i++) s = s "," 0.02 * i; print s "," e }')
 label() { awk -v e="$1" 'BEGIN { printf "%.4f", e }'; } # the observables' file suffix
-# size_of SCENE: its fibril count (750 or 1500)
+# size_of SCENE: its fibril count (750, 1500 or 12000)
 size_of() { local n=${1%%_*}; echo "${n#n}"; }
 # strains_of SCENE: its observed strains, blank-separated
 strains_of() { local v=observe_$(size_of "$1"); echo "${!v//,/ }"; }
@@ -130,7 +144,11 @@ stats_bin=$(awk -v e="$emax_1500" 'BEGIN { print (e <= 0.05 ? 0.005 : 0.01) }')
 # n<fibrils>_p<prob>, n<fibrils>_k<k_l>, n<fibrils>_bilinear).
 scene_options() {
   local name=$1 n=${1%%_*} rest=${1#*_} base
-  if [ "$n" = n1500 ]; then base=("${p1500[@]}"); else base=("${p750[@]}"); fi
+  case $n in
+    n12000) base=("${p12000[@]}") ;;
+    n1500) base=("${p1500[@]}") ;;
+    *) base=("${p750[@]}") ;;
+  esac
   case $rest in
     p*) echo "${base[*]} -link_prob ${rest#p}" ;;
     k*) echo "${base[*]} -link_k ${rest#k}" ;;
@@ -139,9 +157,10 @@ scene_options() {
   esac
 }
 
-# The single ramps, the 1500-fibril ones (the longest) first, so the last to
-# start are short ones.
+# The single ramps, the 12 000- and 1500-fibril ones (the longest) first, so
+# the last to start are short ones.
 order=()
+[ "$n12000" = 1 ] && order+=(n12000_p0.5)
 for n in 1500 750; do
   probs=probs_$n ks=ks_$n
   order+=("n${n}_p0.5")
@@ -153,12 +172,16 @@ done
 
 # run_scene NAME: generate its network (for the counts) and ramp it; the
 # wall seconds and exit status in runs/NAME/wall. A ramp still going after
-# SCENE_TIMEOUT seconds gets SIGTERM (it ends the increment under way, writes
-# its checkpoint and stops), a minute later SIGKILL: a network that creeps
-# cannot hold the sweep up; the report lists it as stopped and leaves it out
-# of the fits. A scene that completed before (same settings, see above) is
-# kept: an interrupted sweep run again goes on where it stopped.
+# SCENE_TIMEOUT seconds (SCENE_TIMEOUT_12000 at 12 000 fibrils) gets SIGTERM
+# (it ends the increment under way, writes its checkpoint and stops), a
+# minute later SIGKILL: a network that creeps cannot hold the sweep up; the
+# report lists it as stopped and leaves it out of the fits. A scene that
+# completed before (same settings, see above) is kept, and one whose ramp
+# was cut short by the sweep's own end (no wall, a checkpoint) is resumed:
+# an interrupted sweep run again goes on where it stopped. A resumed scene's
+# wall is its ramp's seconds over all its parts (curve.csv).
 scene_timeout=${SCENE_TIMEOUT:-1800}
+scene_timeout_12000=${SCENE_TIMEOUT_12000:-43200}
 # done_before NAME: true (and NAME noted as kept) when runs/NAME ended well
 # in an earlier run of the sweep
 done_before() {
@@ -169,17 +192,24 @@ done_before() {
 # write_wall DIR T0 RC: the seconds since T0 and the exit status, DIR/wall
 write_wall() { awk -v a="$2" -v b="$(now)" -v rc="$3" 'BEGIN { printf "%.1f %d\n", b - a, rc }' > "$1/wall"; }
 run_scene() {
-  local name=$1 dir=$runs/$1 t0 rc=0
+  local name=$1 dir=$runs/$1 t0 rc=0 limit=$scene_timeout
   local -a opts
   read -r -a opts <<< "$(scene_options "$name")"
   done_before "$name" && return 0
-  rm -rf "$dir"
-  mkdir -p "$dir"
+  [ "$(size_of "$name")" = 12000 ] && limit=$scene_timeout_12000
   t0=$(now)
-  { "$bin" generate "${opts[@]}" -net_out "$dir/net.txt" > "$dir/generate.log" 2>&1 &&
-    timeout --kill-after=60 "$scene_timeout" "$bin" ramp "${opts[@]}" -fracture false -strain_max "$(emax_of "$name")" -ramp_rtol 1e-6 -observe_strains "$(strains_of "$name" | tr ' ' ,)" \
-      -net "$dir/net.txt" -out "$dir" > "$dir/log" 2>&1; } || rc=$?
-  write_wall "$dir" "$t0" "$rc"
+  if [ ! -e "$dir/wall" ] && [ -s "$dir/checkpoint.bin" ] && [ -s "$dir/generate.log" ]; then
+    echo "  $name: resumed from its checkpoint at strain $(tail -n 1 "$dir/curve.csv" | cut -d, -f1)"
+    timeout --kill-after=60 "$limit" "$bin" ramp -resume "$dir" >> "$dir/log" 2>&1 || rc=$?
+    awk -F, -v rc="$rc" 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "seconds") c = i; next } { s = $c } END { printf "%.1f %d\n", s, rc }' "$dir/curve.csv" > "$dir/wall"
+  else
+    rm -rf "$dir"
+    mkdir -p "$dir"
+    { "$bin" generate "${opts[@]}" -net_out "$dir/net.txt" > "$dir/generate.log" 2>&1 &&
+      timeout --kill-after=60 "$limit" "$bin" ramp "${opts[@]}" -fracture false -strain_max "$(emax_of "$name")" -ramp_rtol 1e-6 -observe_strains "$(strains_of "$name" | tr ' ' ,)" \
+        -net "$dir/net.txt" -out "$dir" > "$dir/log" 2>&1; } || rc=$?
+    write_wall "$dir" "$t0" "$rc"
+  fi
   echo "  $name: $(cut -d' ' -f1 "$dir/wall") s$([ "$rc" = 0 ] || echo ", exit $rc: $(grep -m1 '^fibrilnet:' "$dir/log" || tail -n1 "$dir/log")")"
 }
 
@@ -260,9 +290,12 @@ for e in spread_fixed spread_varied_p; do
   analyze_into "$e/analysis" "${d%,}"
 done
 
-# orientation.csv: the segment angles' mean and the fraction below 30 degrees
+# orientation.csv: the segment angles' mean and the fraction below 30 degrees,
+# of each size's p = 0.5 scene
+orient_scenes=(n750_p0.5 n1500_p0.5)
+[ "$n12000" = 1 ] && orient_scenes+=(n12000_p0.5)
 echo "scene,strain,mean_angle_deg,fraction_below_30deg" > "$tables/orientation.csv"
-for s in n750_p0.5 n1500_p0.5; do
+for s in "${orient_scenes[@]}"; do
   for e in $(strains_of "$s"); do
     f=$runs/$s/angles_$(label "$e").csv
     [ -s "$f" ] || continue
@@ -344,9 +377,9 @@ data() { echo "< grep -v '^[#a-z]' $1"; } # a table without its comment and head
 curve() { echo "$runs/$1/curve.csv"; }
 
 {
-  echo "set multiplot layout 1,2"
+  echo "set multiplot layout 1,${#orient_scenes[@]}"
   echo "set xlabel 'angle to the loading axis (degrees)'; set ylabel 'fraction of segments per bin'; set key top right"
-  for s in n750_p0.5 n1500_p0.5; do
+  for s in "${orient_scenes[@]}"; do
     echo "set title '$(size_of "$s") fibrils'"
     line="plot"
     for e in $(strains_of "$s"); do
@@ -354,7 +387,7 @@ curve() { echo "$runs/$1/curve.csv"; }
     done
     echo "${line%,}"
   done
-} | plot fig1_orientation 900 360
+} | plot fig1_orientation $((450 * ${#orient_scenes[@]})) 360
 
 {
   echo "set multiplot layout 1,3"
@@ -456,7 +489,7 @@ affine_turn() {
 turn() { awk -v a="$(mean_angle "$1" 0)" -v b="$(mean_angle "$1" "$2")" 'BEGIN { if (a == "" || b == "") print ""; else printf "%.2f", b - a }'; }
 orientation_text() {
   local s e
-  for s in n750_p0.5 n1500_p0.5; do
+  for s in "${orient_scenes[@]}"; do
     for e in $(strains_of "$s"); do
       [ "$e" = 0 ] && continue
       echo "| $(size_of "$s") | $e | $(mean_angle "$s" 0)° → $(mean_angle "$s" "$e")° | $(turn "$s" "$e")° | $(affine_turn "$s" "$e")° | $(fmt "$(col "$tables/orientation.csv" "$s" 0 fraction_below_30deg)" %.3f) → $(fmt "$(col "$tables/orientation.csv" "$s" "$e" fraction_below_30deg)" %.3f) |"
@@ -512,7 +545,7 @@ networks in the 7.5 × 30 × 3.75 µm box in 0.5 % increments (equilibria to
 half-density network's solve crawls: doc/ramp.md, Limits)
 and $emax_1500 at 1500, with fewer points than the paper's: link
 probabilities ${probs_750//,/, } at 750 fibrils and ${probs_1500//,/, } at 1500, link stiffnesses
-${ks_750//,/, } N/m at 750 and ${ks_1500//,/, } at 1500, bilinear links at ${bilinear//,/ and }. The paper's
+${ks_750//,/, } N/m at 750 and ${ks_1500//,/, } at 1500, bilinear links at ${bilinear//,/ and }.$([ "$n12000" = 1 ] && echo " For the reorientation it also ramps the paper's 12 000-fibril network (15 × 60 × 7.5 µm, 612 000 nodes; CG with GAMG, its factor does not fit) to strain $emax_12000.") The paper's
 full sweep (strain 0.1; p = 0.1 … 1 and k_l = 13.3 … 1330 N/m at 750 and
 1500 fibrils; 10 spread samples, 30 strength samples) is
 \`FULL=1 bench/paper.sh\` (many hours). Tables behind every figure are in
@@ -538,6 +571,22 @@ TEXT
     else print "; the 1500-fibril network does not reorient more than the 750 one here."
     print "\"Affine change\" is what a stretch along y alone would do to the initial angles (tan θ divided by 1 + ε): the measured turn set against it says how far the network deforms affinely."
   }'
+  if [ "$n12000" = 1 ]; then
+    echo
+    awk -v a="$(turn n1500_p0.5 "$emax_1500")" -v aa="$(affine_turn n1500_p0.5 "$emax_1500")" -v b="$(turn n12000_p0.5 "$emax_1500")" -v ba="$(affine_turn n12000_p0.5 "$emax_1500")" \
+      -v a0="$(mean_angle n1500_p0.5 0)" -v b0="$(mean_angle n12000_p0.5 0)" -v e="$emax_1500" -v end="$emax_12000" -v bend="$(turn n12000_p0.5 "$emax_12000")" 'BEGIN {
+      if (a == "" || b == "") { print "*Not measured at 12 000 fibrils:* no angles at strain " e " for both the 1500- and the 12 000-fibril network."; exit }
+      printf "At 12 000 fibrils (the paper'"'"'s largest network, in a box twice the size each way, with CG and GAMG: petsc-options/solver-iterative.opts) the mean angle falls by %.2f° by strain %s, against %.2f° at 1500 fibrils", -b, e, -a
+      if (bend != "") printf " (%.2f° by strain %s)", -bend, end
+      if (b0 > a0) printf ". Its fibrils start less aligned (%.2f° against %.2f°), and so have more to turn", b0, a0
+      else printf ". Its fibrils start as aligned or more (%.2f° against %.2f°)", b0, a0
+      printf ": against the affine change the turns are %.2f (12 000) and %.2f (1500) times it", b / ba, a / aa
+      if (b < a) printf "; the larger network turns more, as the paper says, "
+      else printf "; the larger network does not turn more here, "
+      if (b / ba > 1.05 * a / aa) print "also measured against its affine turn."
+      else print "but in proportion to its affine turn alike, so the difference here is that of the starting angles."
+    }'
+  fi
   cat << TEXT
 
 ## 2. Cross-linking controls stiffness
