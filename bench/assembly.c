@@ -1,5 +1,5 @@
-/* Times the energy, the energy with its gradient, the Hessian pattern build
-   and the Hessian values on one network (-net FILE or generated from options),
+/* Times the energy, the energy with its gradient, the Hessian pattern build,
+   the Hessian values and those of its convex part on one network (-net FILE or generated from options),
    with the grip nodes prescribed as in a ramp. Ratios are against the plain
    energy evaluation in the same run, since the machine is shared and noisy.
    Usage: build/bench/assembly [-net FILE | generation options] [-repeat R] */
@@ -15,9 +15,9 @@ int main(int argc, char **argv)
   FNNetwork  net;
   FNEnergy   energy;
   PetscBool *prescribed;
-  PetscReal *g, E, t0, t_energy, t_gradient, t_pattern, t_values;
+  PetscReal *g, E, t0, t_energy, t_gradient, t_pattern, t_values, t_convex;
   PetscInt   repeat = 5, nnz;
-  Mat        H;
+  Mat        H, P;
   MatInfo    info;
 
   PetscCall(PetscInitialize(&argc, &argv, NULL, NULL));
@@ -42,6 +42,9 @@ int main(int argc, char **argv)
   for (PetscInt r = 0; r < repeat; r++) PetscCall(FNEnergyHessian(energy, net->x, &H));
   t_values = (Now() - t0) / repeat;
   t_pattern -= t_values;
+  t0 = Now();
+  for (PetscInt r = 0; r < repeat; r++) PetscCall(FNEnergyConvexHessian(energy, net->x, &P));
+  t_convex = (Now() - t0) / repeat;
   PetscCall(MatGetInfo(H, MAT_LOCAL, &info));
   nnz = (PetscInt)info.nz_used;
 
@@ -51,6 +54,7 @@ int main(int argc, char **argv)
   PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%-28s %12.4f %14.2f\n", "energy + gradient", (double)t_gradient, (double)(t_gradient / t_energy)));
   PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%-28s %12.4f %14.2f\n", "Hessian pattern (once)", (double)t_pattern, (double)(t_pattern / t_energy)));
   PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%-28s %12.4f %14.2f\n", "Hessian values", (double)t_values, (double)(t_values / t_energy)));
+  PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%-28s %12.4f %14.2f\n", "its convex part's values", (double)t_convex, (double)(t_convex / t_energy)));
   PetscCall(PetscFree2(g, prescribed));
   PetscCall(FNEnergyDestroy(&energy));
   PetscCall(FNNetworkDestroy(&net));

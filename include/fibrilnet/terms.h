@@ -171,8 +171,9 @@ static inline void FNHessianAddElement(const FNHessianTarget *t, PetscInt e, con
 }
 
 /* Replaces the symmetric m x m row-major matrix by its positive semidefinite
-   part (negative eigenvalues set to zero). */
-PetscErrorCode FNProjectPositiveSemidefinite(PetscInt m, PetscReal *local);
+   part (negative eigenvalues set to zero); *projected: whether it had a
+   negative one (otherwise local is left as it was). */
+PetscErrorCode FNProjectPositiveSemidefinite(PetscInt m, PetscReal *local, PetscBool *projected);
 
 /* Terms made of central pair interactions (stretch, link, repulsion) share one
    implementation: their data starts with an FNPairTerm giving φ(r) per element

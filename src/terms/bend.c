@@ -55,6 +55,56 @@ static PetscErrorCode Energy(FNTerm term, const PetscReal *x, PetscReal *energy,
   PetscFunctionReturn(0);
 }
 
+/* The element's convex part (its Hessian projected onto the positive
+   semidefinite cone) from a 6x6 eigenproblem in place of the 9x9 one, which
+   took most of the convex part's assembly. The element Hessian is
+   Cᵀ H₆ C, with H₆ = −K ∂²c/∂(u, v)² and C the map from the nodes to (u, v),
+   whose C Cᵀ = [[2, −1], [−1, 2]] ⊗ I₃ is the same for every element. With
+   S = (C Cᵀ)^½, C = S W and W has orthonormal rows, so the projection of
+   Cᵀ H₆ C is Wᵀ [S H₆ S]₊ W = Cᵀ S⁻¹ [S H₆ S]₊ S⁻¹ C. local holds the
+   exact element Hessian and is replaced only when S H₆ S is indefinite. */
+static PetscErrorCode ConvexPart(PetscReal K, const PetscReal h[2][2][3][3], PetscReal local[81])
+{
+  const PetscReal root3 = PetscSqrtReal(3.0);
+  /* S and S⁻¹ on (u, v): eigenvalues 1 on (1, 1) and √3 (S) or 1/√3 (S⁻¹) on (1, −1) */
+  const PetscReal S[2][2]     = {{0.5 * (1 + root3), 0.5 * (1 - root3)}, {0.5 * (1 - root3), 0.5 * (1 + root3)}};
+  const PetscReal S_inv[2][2] = {{0.5 * (1 + 1 / root3), 0.5 * (1 - 1 / root3)}, {0.5 * (1 - 1 / root3), 0.5 * (1 + 1 / root3)}};
+  PetscReal       M[36], Q[2][2][3][3];
+  PetscBool       projected;
+
+  PetscFunctionBeginUser;
+  for (PetscInt s = 0; s < 2; s++)
+    for (PetscInt r = 0; r < 2; r++)
+      for (PetscInt i = 0; i < 3; i++)
+        for (PetscInt j = 0; j < 3; j++) {
+          PetscReal sum = 0;
+          for (PetscInt p = 0; p < 2; p++)
+            for (PetscInt q = 0; q < 2; q++) sum += S[s][p] * h[p][q][i][j] * S[q][r];
+          M[(3 * s + i) * 6 + 3 * r + j] = -K * sum;
+        }
+  PetscCall(FNProjectPositiveSemidefinite(6, M, &projected));
+  if (!projected) PetscFunctionReturn(0);
+  for (PetscInt s = 0; s < 2; s++)
+    for (PetscInt r = 0; r < 2; r++)
+      for (PetscInt i = 0; i < 3; i++)
+        for (PetscInt j = 0; j < 3; j++) {
+          PetscReal sum = 0;
+          for (PetscInt p = 0; p < 2; p++)
+            for (PetscInt q = 0; q < 2; q++) sum += S_inv[s][p] * M[(3 * p + i) * 6 + 3 * q + j] * S_inv[q][r];
+          Q[s][r][i][j] = sum;
+        }
+  for (PetscInt A = 0; A < 3; A++)
+    for (PetscInt B = 0; B < 3; B++)
+      for (PetscInt i = 0; i < 3; i++)
+        for (PetscInt j = 0; j < 3; j++) {
+          PetscReal sum = 0;
+          for (PetscInt s = 0; s < 2; s++)
+            for (PetscInt r = 0; r < 2; r++) sum += coefficient[A][s] * coefficient[B][r] * Q[s][r][i][j];
+          local[(3 * A + i) * 9 + 3 * B + j] = sum;
+        }
+  PetscFunctionReturn(0);
+}
+
 static PetscErrorCode Hessian(FNTerm term, const PetscReal *x, const FNHessianTarget *target)
 {
   const PetscReal K = ((Bend *)term->data)->k;
@@ -88,7 +138,7 @@ static PetscErrorCode Hessian(FNTerm term, const PetscReal *x, const FNHessianTa
               for (PetscInt r = 0; r < 2; r++) sum += coefficient[A][s] * coefficient[B][r] * h[s][r][i][j];
             local[(3 * A + i) * 9 + 3 * B + j] = -K * sum;
           }
-    if (target->convex) PetscCall(FNProjectPositiveSemidefinite(9, local));
+    if (target->convex) PetscCall(ConvexPart(K, h, local));
     FNHessianAddElement(target, e, local);
   }
   PetscFunctionReturn(0);

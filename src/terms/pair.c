@@ -63,7 +63,7 @@ PetscErrorCode FNPairTermElementState(FNTerm term, const PetscReal *x, PetscReal
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode FNProjectPositiveSemidefinite(PetscInt m, PetscReal *local)
+PetscErrorCode FNProjectPositiveSemidefinite(PetscInt m, PetscReal *local, PetscBool *projected)
 {
   PetscBLASInt n = (PetscBLASInt)m, lwork = 64 * (PetscBLASInt)m, info;
   PetscReal    eigenvalues[16], vectors[256], work[1024];
@@ -73,7 +73,8 @@ PetscErrorCode FNProjectPositiveSemidefinite(PetscInt m, PetscReal *local)
   PetscCall(PetscArraycpy(vectors, local, m * m));
   PetscCallBLAS("LAPACKsyev", LAPACKsyev_("V", "U", &n, vectors, &n, eigenvalues, work, &lwork, &info));
   PetscCheck(!info, PETSC_COMM_SELF, PETSC_ERR_LIB, "LAPACK syev failed (info %d)", (int)info);
-  if (eigenvalues[0] >= 0) PetscFunctionReturn(0);
+  *projected = (PetscBool)(eigenvalues[0] < 0);
+  if (!*projected) PetscFunctionReturn(0);
   /* local = Σ_k max(λ_k, 0) v_k v_kᵀ; the symmetric matrix's row-major and column-major layouts agree. */
   PetscCall(PetscArrayzero(local, m * m));
   for (PetscInt k = 0; k < m; k++) {

@@ -79,14 +79,12 @@ static PetscErrorCode Total(FNEnergy energy, const PetscReal *x, PetscReal *E, P
   PetscFunctionReturn(0);
 }
 
-/* Dense copy of the free-node Hessian. */
-static PetscErrorCode DenseHessian(FNEnergy energy, const PetscReal *x, PetscReal *dense)
+/* Dense copy of a free-node matrix. */
+static PetscErrorCode Dense(Mat H, PetscReal *dense)
 {
-  Mat      H;
   PetscInt n;
 
   PetscFunctionBeginUser;
-  PetscCall(FNEnergyHessian(energy, x, &H));
   PetscCall(MatGetSize(H, &n, NULL));
   PetscCall(PetscArrayzero(dense, n * n));
   for (PetscInt r = 0; r < n; r++) {
@@ -97,6 +95,17 @@ static PetscErrorCode DenseHessian(FNEnergy energy, const PetscReal *x, PetscRea
     for (PetscInt k = 0; k < nc; k++) dense[r * n + cols[k]] = vals[k];
     PetscCall(MatRestoreRow(H, r, &nc, &cols, &vals));
   }
+  PetscFunctionReturn(0);
+}
+
+/* Dense copy of the free-node Hessian. */
+static PetscErrorCode DenseHessian(FNEnergy energy, const PetscReal *x, PetscReal *dense)
+{
+  Mat H;
+
+  PetscFunctionBeginUser;
+  PetscCall(FNEnergyHessian(energy, x, &H));
+  PetscCall(Dense(H, dense));
   PetscFunctionReturn(0);
 }
 
@@ -437,6 +446,73 @@ static PetscErrorCode CheckContinuity(void)
   PetscFunctionReturn(0);
 }
 
+/* The bend's convex part on one bend (three free nodes, lengths 0.1 and
+   0.2) at deflections from nearly straight to sharp, in and out of a
+   plane: the projection of its exact 9x9 Hessian onto the semidefinite
+   cone (its 6x6 route equals the direct one), and the exact Hessian where
+   that is already semidefinite. */
+static PetscErrorCode CheckBendConvexPart(void)
+{
+  const PetscReal deflection[] = {0.01, 0.3, 1.0, 2.0, 2.9, 3.1};
+  PetscReal       worst = 0, worst_exact = 0;
+  PetscInt        projected = 0;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscOptionsSetValue(NULL, "-terms", "bend"));
+  for (size_t c = 0; c < sizeof(deflection) / sizeof(deflection[0]); c++) {
+    FNNetwork net;
+    FNEnergy  energy;
+    Mat       P;
+    PetscReal H[81], convex[81], scale = 0, error = 0;
+    PetscBool was_indefinite;
+
+    PetscCall(FNNetworkCreate(&net));
+    net->box[0] = net->box[1] = net->box[2] = 2;
+    net->n_fibrils                          = 1;
+    PetscCall(FNNetworkAllocateNodes(net, 3));
+    for (PetscInt n = 0; n < 3; n++) {
+      net->fibril[n] = 0;
+      net->grip[n]   = FN_GRIP_FREE;
+    }
+    /* p at the origin, m 0.1 along x, q 0.2 further, turned by the
+       deflection about an axis tilted out of the xy plane */
+    net->x[0] = 0.5, net->x[1] = 0.5, net->x[2] = 0.5;
+    net->x[3] = 0.6, net->x[4] = 0.5, net->x[5] = 0.5;
+    net->x[6] = 0.6 + 0.2 * PetscCosReal(deflection[c]);
+    net->x[7] = 0.5 + 0.2 * PetscSinReal(deflection[c]) * 0.8;
+    net->x[8] = 0.5 + 0.2 * PetscSinReal(deflection[c]) * 0.6;
+    PetscCall(FNNetworkAllocateSegments(net, 2));
+    for (PetscInt s = 0; s < 2; s++) {
+      net->segment[2 * s]     = s;
+      net->segment[2 * s + 1] = s + 1;
+      net->segment_rest[s]    = s ? 0.2 : 0.1;
+    }
+    PetscCall(FNNetworkAllocateLinks(net, 0));
+    PetscCall(FNNetworkFinalize(net));
+    PetscCall(FNEnergyCreate(net, &energy));
+    PetscCall(DenseHessian(energy, net->x, H));
+    PetscCall(FNEnergyConvexHessian(energy, net->x, &P));
+    PetscCall(Dense(P, convex));
+    PetscCall(FNProjectPositiveSemidefinite(9, H, &was_indefinite));
+    for (PetscInt k = 0; k < 81; k++) {
+      scale = PetscMax(scale, PetscAbsReal(H[k]));
+      error = PetscMax(error, PetscAbsReal(convex[k] - H[k]));
+    }
+    error /= scale;
+    if (was_indefinite) {
+      projected++;
+      worst = PetscMax(worst, error);
+    } else
+      worst_exact = PetscMax(worst_exact, error);
+    PetscCall(FNEnergyDestroy(&energy));
+    PetscCall(FNNetworkDestroy(&net));
+  }
+  PetscCall(PetscOptionsClearValue(NULL, "-terms"));
+  CheckReport((PetscBool)(projected >= 2 && worst < 1e-10 && worst_exact < 1e-10), "bend_convex_part_is_the_projection",
+              "%" PetscInt_FMT " of 6 deflections indefinite; largest difference from the 9x9 projection %.3g (indefinite), %.3g (semidefinite), relative", projected, (double)worst, (double)worst_exact);
+  PetscFunctionReturn(0);
+}
+
 int main(int argc, char **argv)
 {
   PetscCall(PetscInitialize(&argc, &argv, NULL, NULL));
@@ -453,6 +529,7 @@ int main(int argc, char **argv)
   PetscCall(CheckStepLimit());
   PetscCall(CheckRestState());
   PetscCall(CheckContinuity());
+  PetscCall(CheckBendConvexPart());
   PetscCall(PetscOptionsClear(NULL));
   PetscCall(PetscFinalize());
   return 0;
