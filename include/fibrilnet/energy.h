@@ -24,7 +24,6 @@ typedef struct {
   PetscBool offsets_stale[FN_MAX_TERMS]; /* base[t] not computed for term t's current elements */
   Mat       H, H_convex;                 /* the Hessian and its element-wise convex part */
   PetscInt  pattern_builds;              /* how often the pattern was (re)built */
-  PetscInt  convex_assemblies;           /* how many times H_convex was assembled */
 
   /* The elements as FNEnergyKeep() found them (those the solver's factor was
      computed from): node rows, the elements of each term whose elements

@@ -11,11 +11,6 @@
    preconditioner to its share of the right-hand side, which every rank
    holds whole, and receives the whole result back (VecScatterCreateToAll),
    so every rank goes on with the same numbers.
-   GAMG gets the convex part as on one rank: unshifted, and with its values
-   brought up to date whenever the serial matrix's change between builds
-   (its finest level then smooths with the current matrix, as on one rank;
-   the hierarchy below stays that of the build), where a factor keeps its
-   build's.
    With -pc_type bddc the preconditioner's matrix is instead a MATIS, the
    sum of each rank's own matrix of its own elements (those whose first free
    node is its own) over the nodes they touch: BDDC's Neumann problems are
@@ -33,10 +28,8 @@ struct _p_FNDistributedPC {
   PetscInt        *owned;          /* this rank's free nodes, ascending */
   PetscInt         n_owned, first; /* how many, and the distributed place of the first */
   PetscReal        shift_min;      /* the copy is P + shift_min * mean diagonal * I */
-  PetscBool        multigrid;      /* GAMG: no shift, the values kept current */
   Mat              serial;         /* the serial matrix the layout below was made for */
   PetscObjectState serial_state;   /* and its nonzero state then */
-  PetscInt         copied;         /* the energy's convex assemblies when last copied */
   PetscInt        *column;         /* per value of the owned serial rows: its distributed column */
   Mat              P;              /* MATMPIAIJ, or MATIS with BDDC */
   /* BDDC's subassembly (subassembled): the positions the caller assembles
@@ -169,17 +162,12 @@ static PetscErrorCode Layout(FNDistributedPC d, Mat S)
 
 /* The shift of the distributed matrix: -cholmod_shift_min times the mean
    diagonal of the whole matrix, which every rank holds: the same shift on
-   every rank without a reduction. A factor of a rank's block needs it (a
-   floating piece's block is singular); GAMG, which has none on one rank,
-   does not, and 1e-4 of the mean diagonal is as large as the lowest
-   curvatures, which the stability check's preconditioner must resolve. */
+   every rank without a reduction. */
 static PetscErrorCode Shift(FNDistributedPC d, Mat S, PetscReal *shift)
 {
   Vec diagonal;
 
   PetscFunctionBeginUser;
-  *shift = 0;
-  if (d->multigrid) PetscFunctionReturn(0);
   PetscCall(MatCreateVecs(S, &diagonal, NULL));
   PetscCall(MatGetDiagonal(S, diagonal));
   PetscCall(VecSum(diagonal, shift));
@@ -212,8 +200,7 @@ static PetscErrorCode Copy(FNDistributedPC d, Mat S)
   PetscCall(MatRestoreRowIJ(S, 0, PETSC_FALSE, PETSC_FALSE, &n, &ia, &ja, &done));
   PetscCall(MatAssemblyBegin(d->P, MAT_FINAL_ASSEMBLY));
   PetscCall(MatAssemblyEnd(d->P, MAT_FINAL_ASSEMBLY));
-  if (shift != 0) PetscCall(MatShift(d->P, shift));
-  d->copied = d->energy->convex_assemblies;
+  PetscCall(MatShift(d->P, shift));
   PetscCall(PetscLogEventEnd(event_copy, 0, 0, 0, 0));
   PetscFunctionReturn(0);
 }
@@ -239,7 +226,6 @@ static PetscErrorCode CreateInner(FNDistributedPC d)
   }
   PetscCall(PCSetFromOptions(d->inner));
   PetscCall(PetscObjectTypeCompare((PetscObject)d->inner, PCBDDC, &d->subassembled));
-  PetscCall(PetscObjectTypeCompare((PetscObject)d->inner, PCGAMG, &d->multigrid));
   PetscFunctionReturn(0);
 }
 
@@ -385,10 +371,7 @@ static PetscErrorCode SetUp(PC pc)
     PetscCall(MatCreateVecs(d->P, &d->x, &d->b));
     PetscCall(VecScatterCreateToAll(d->x, &d->to_all, &d->x_all));
   }
-  /* Built here only: values copied in later leave the hierarchy be. */
-  PetscCall(PCSetReusePreconditioner(d->inner, PETSC_FALSE));
   PetscCall(PCSetUp(d->inner));
-  PetscCall(PCSetReusePreconditioner(d->inner, d->multigrid));
   {
     PCFailedReason reason;
     PetscCall(PCGetFailedReason(d->inner, &reason));
@@ -405,15 +388,6 @@ static PetscErrorCode Apply(PC pc, Vec b, Vec x)
 
   PetscFunctionBeginUser;
   PetscCall(PCShellGetContext(pc, &d));
-  /* New values in the layout of the build (a new pattern waits for the
-     next build, which lays it out). */
-  if (d->multigrid && d->copied != d->energy->convex_assemblies) {
-    Mat              S;
-    PetscObjectState state;
-    PetscCall(PCGetOperators(pc, NULL, &S));
-    PetscCall(MatGetNonzeroState(S, &state));
-    if (S == d->serial && state == d->serial_state) PetscCall(Copy(d, S));
-  }
   PetscCall(VecGetArrayRead(b, &in));
   PetscCall(VecGetArrayWrite(d->b, &share));
   for (PetscInt l = 0; l < d->n_owned; l++)

@@ -530,7 +530,6 @@ static PetscErrorCode HessianOf(FNEnergy e, const PetscReal *x, PetscBool convex
   if (!e->pattern_valid) PetscCall(BuildPattern(e));
   *M = convex ? e->H_convex : e->H;
   PetscCall(Assemble(e, x, convex, *M));
-  if (convex) e->convex_assemblies++;
   PetscFunctionReturn(0);
 }
 

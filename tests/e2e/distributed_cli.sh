@@ -11,14 +11,15 @@
 # warns that it agrees only within the solver's tolerance). The same with
 # BDDC (petsc-options/solver-bddc.opts): the curve, the breaks and a
 # resumed run's files. With GAMG (solver-iterative.opts) 2 ranks take no
-# more CG iterations than one (within 10 %).
+# more CG iterations than one (within 10 %), and a resumed run's files are
+# the uninterrupted run's.
 # Output: "ok NAME" / "not ok NAME: why" (skipped without mpirun).
 set -u
 cd "$(dirname "$0")/../.." || exit 2
 . tests/e2e/lib/resume.sh
 command -v python3 > /dev/null || { echo "distributed_cli.sh: python3 not found" >&2; exit 2; }
 bin=${FIBRILNET:-bin/fibrilnet}
-tests="distributed_curve_is_the_one_rank_curve distributed_lowest_curvature_agrees distributed_files_written_once distributed_same_files_twice distributed_breaks_are_the_one_rank_breaks distributed_resume_elsewhere_warns distributed_resume_same_files distributed_bddc_curve_is_the_one_rank_curve distributed_bddc_breaks_are_the_one_rank_breaks distributed_bddc_resume_same_files distributed_gamg_iterates_as_one_rank"
+tests="distributed_curve_is_the_one_rank_curve distributed_lowest_curvature_agrees distributed_files_written_once distributed_same_files_twice distributed_breaks_are_the_one_rank_breaks distributed_resume_elsewhere_warns distributed_resume_same_files distributed_bddc_curve_is_the_one_rank_curve distributed_bddc_breaks_are_the_one_rank_breaks distributed_bddc_resume_same_files distributed_gamg_iterates_as_one_rank distributed_gamg_resume_same_files"
 if ! command -v mpirun > /dev/null; then
   for t in $tests; do echo "ok $t # skip: mpirun not installed"; done
   exit 0
@@ -136,3 +137,4 @@ resumed_same_files distributed_resume_same_files killed
 if grep -q "warning: the run in .* was on 2 ranks, this one is on 1" "$tmp/resumed1.log"; then echo "ok distributed_resume_elsewhere_warns"; else echo "not ok distributed_resume_elsewhere_warns: $(head -c 300 "$tmp/resumed1.log")"; fi
 # shellcheck disable=SC2086
 resumed_same_files distributed_bddc_resume_same_files bddc_killed $bddc
+resumed_same_files distributed_gamg_resume_same_files gamg_killed -options_file petsc-options/solver-iterative.opts
