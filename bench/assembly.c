@@ -1,6 +1,6 @@
 /* Times the energy, the energy with its gradient, the Hessian pattern build,
-   the Hessian values and those of its convex part on one network (-net FILE or generated from options),
-   with the grip nodes prescribed as in a ramp. Ratios are against the plain
+   the Hessian values and those of its convex part on one network (-net FILE
+   or generated from options), with the grip nodes prescribed as in a ramp. Ratios are against the plain
    energy evaluation in the same run, since the machine is shared and noisy.
    Usage: build/bench/assembly [-net FILE | generation options] [-repeat R] */
 #include "fibrilnet.h"

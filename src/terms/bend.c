@@ -55,6 +55,21 @@ static PetscErrorCode Energy(FNTerm term, const PetscReal *x, PetscReal *energy,
   PetscFunctionReturn(0);
 }
 
+/* local = factor Cᵀ q C: a matrix q on (u, v) as the 9x9 one on the
+   element's three nodes. */
+static void ToNodes(PetscReal factor, const PetscReal q[2][2][3][3], PetscReal local[81])
+{
+  for (PetscInt A = 0; A < 3; A++)
+    for (PetscInt B = 0; B < 3; B++)
+      for (PetscInt i = 0; i < 3; i++)
+        for (PetscInt j = 0; j < 3; j++) {
+          PetscReal sum = 0;
+          for (PetscInt s = 0; s < 2; s++)
+            for (PetscInt r = 0; r < 2; r++) sum += coefficient[A][s] * coefficient[B][r] * q[s][r][i][j];
+          local[(3 * A + i) * 9 + 3 * B + j] = factor * sum;
+        }
+}
+
 /* The element's convex part (its Hessian projected onto the positive
    semidefinite cone) from a 6x6 eigenproblem in place of the 9x9 one, which
    took most of the convex part's assembly. The element Hessian is
@@ -93,15 +108,7 @@ static PetscErrorCode ConvexPart(PetscReal K, const PetscReal h[2][2][3][3], Pet
             for (PetscInt q = 0; q < 2; q++) sum += S_inv[s][p] * M[(3 * p + i) * 6 + 3 * q + j] * S_inv[q][r];
           Q[s][r][i][j] = sum;
         }
-  for (PetscInt A = 0; A < 3; A++)
-    for (PetscInt B = 0; B < 3; B++)
-      for (PetscInt i = 0; i < 3; i++)
-        for (PetscInt j = 0; j < 3; j++) {
-          PetscReal sum = 0;
-          for (PetscInt s = 0; s < 2; s++)
-            for (PetscInt r = 0; r < 2; r++) sum += coefficient[A][s] * coefficient[B][r] * Q[s][r][i][j];
-          local[(3 * A + i) * 9 + 3 * B + j] = sum;
-        }
+  ToNodes(1, Q, local);
   PetscFunctionReturn(0);
 }
 
@@ -129,15 +136,7 @@ static PetscErrorCode Hessian(FNTerm term, const PetscReal *x, const FNHessianTa
     }
     for (PetscInt i = 0; i < 3; i++)
       for (PetscInt j = 0; j < 3; j++) h[1][0][i][j] = h[0][1][j][i];
-    for (PetscInt A = 0; A < 3; A++)
-      for (PetscInt B = 0; B < 3; B++)
-        for (PetscInt i = 0; i < 3; i++)
-          for (PetscInt j = 0; j < 3; j++) {
-            PetscReal sum = 0;
-            for (PetscInt s = 0; s < 2; s++)
-              for (PetscInt r = 0; r < 2; r++) sum += coefficient[A][s] * coefficient[B][r] * h[s][r][i][j];
-            local[(3 * A + i) * 9 + 3 * B + j] = -K * sum;
-          }
+    ToNodes(-K, h, local);
     if (target->convex) PetscCall(ConvexPart(K, h, local));
     FNHessianAddElement(target, e, local);
   }
