@@ -33,10 +33,12 @@ endif
 SOURCES  := $(filter-out src/cli/main.c,$(wildcard src/*/*.c))
 OBJECTS  := $(SOURCES:%.c=$(BUILD)/%.o)
 TESTS    := $(patsubst tests/unit/%.c,$(BUILD)/tests/%,$(wildcard tests/unit/test_*.c))
+# Unit tests of code that spans ranks, run by the e2e tests under mpirun.
+MPITESTS := $(patsubst tests/unit/%.c,$(BUILD)/tests/%,$(wildcard tests/unit/mpi_*.c))
 BENCHES  := $(patsubst bench/%.c,$(BUILD)/bench/%,$(wildcard bench/*.c))
 HEADERS  := $(wildcard include/*.h include/fibrilnet/*.h src/*/*.h)
 
-all: $(BIN)/fibrilnet $(TESTS) $(BENCHES)
+all: $(BIN)/fibrilnet $(TESTS) $(MPITESTS) $(BENCHES)
 
 # The source revision, recorded in every run's options.txt and checkpoint:
 # build_id.h is rewritten only when it changes, so only build.c recompiles.

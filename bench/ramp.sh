@@ -39,7 +39,7 @@ table() {
     { f = $c["factorizations"]; t = $c["seconds"]; newton += $c["newton_its"]; cg += $c["linear_its"] }
     END { printf "%8s %10s %7d %6d %8d %9.1f\n", "total", "", newton, cg, f, t }' "$tmp/$1/curve.csv"
   echo "where the time went (-log_view, seconds, calls):"
-  grep -E "^(SNESSolve|KSPSolve|FNCholFactor|FNCholAnalyse|FNCholSolve|FNHessian|FNHessianConvex|FNHessianPattern|FNEnergy|FNRelax|FNStability|MatMult|PCSetUp|PCApply|FNDistCopy|MatCholFctrNum|MatSolve) " "$tmp/$1.log" | awk '{printf "  %-17s %9s %7s\n", $1, $4, $2}'
+  grep -E "^(SNESSolve|KSPSolve|FNCholFactor|FNCholAnalyse|FNCholSolve|FNHessian|FNHessianConvex|FNHessianPattern|FNEnergy|FNRelax|FNStability|MatMult|PCSetUp|PCApply|FNDistRows|FNDistCopy|MatCholFctrNum|MatSolve) " "$tmp/$1.log" | awk '{printf "  %-17s %9s %7s\n", $1, $4, $2}'
   tail -n 3 "$tmp/$1.log" | grep -E "ramp (completed|stopped)" || grep "fibrilnet:" "$tmp/$1.log" || true
 }
 

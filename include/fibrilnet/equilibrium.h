@@ -67,7 +67,8 @@ PetscErrorCode FNCholmodRestore(FNCholmod chol, Mat P, const FNCholmodState *sta
 /* The preconditioner of the Hessian's convex part over the ranks of comm
    (solve/distributed.c), for a network every rank holds whole and solves
    alike: pc (serial, each rank's) becomes a shell that copies its matrix's
-   rows to a MATMPIAIJ split by METIS over the ranks and applies a PETSc
+   rows of this rank's nodes (FNDistributedPCAssembleRows(), its only rows
+   assembled) to a MATMPIAIJ split by METIS over the ranks and applies a PETSc
    parallel preconditioner of it (-pc_type; default block Jacobi over the
    ranks, a CHOLMOD factor of each block), the result coming back whole to
    every rank. With -pc_type bddc, BDDC of a MATIS made of each rank's
@@ -78,6 +79,11 @@ PetscErrorCode                     FNDistributedPCCreate(FNEnergy energy, const 
 /* The parallel preconditioner itself (for its options and statistics;
    BDDC's is made again whenever the nodes a rank's elements touch change). */
 PetscErrorCode FNDistributedPCGetInner(FNDistributedPC dist, PC *inner);
+/* The convex part at x of the elements that touch this rank's nodes, into
+   the serial matrix S: its rows of those nodes are the whole convex part's,
+   to the last bit; the others hold parts of theirs, which the
+   preconditioner does not read. */
+PetscErrorCode FNDistributedPCAssembleRows(FNDistributedPC dist, const PetscReal *x, Mat S);
 
 /* Local relaxation (nonlinear elimination): the energy minimised over a
    region of free nodes while every other node is held. */

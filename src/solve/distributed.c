@@ -6,8 +6,11 @@
    the ranks with a CHOLMOD factor of each rank's block; any -pc_type) of a
    MATMPIAIJ copy of it. The free nodes are split
    by METIS on the graph of the network's segments and links, a function of
-   the network and the rank count only; each rank copies its nodes' rows
-   from the serial matrix into the distributed one, applies the parallel
+   the network and the rank count only; each rank assembles only its nodes'
+   rows of the convex part into the serial matrix, whose other rows no one
+   reads (FNDistributedPCAssembleRows(): from the elements that touch its
+   nodes, in the serial order, so that the rows are the whole matrix's to
+   the last bit), copies them into the distributed one, applies the parallel
    preconditioner to its share of the right-hand side, which every rank
    holds whole, and receives the whole result back (VecScatterCreateToAll),
    so every rank goes on with the same numbers.
@@ -24,14 +27,15 @@ struct _p_FNDistributedPC {
   MPI_Comm         comm;
   FNEnergy         energy;
   PetscInt         n_free;
-  PetscInt        *position;       /* per free node: its place in the distributed order */
-  PetscInt        *owned;          /* this rank's free nodes, ascending */
-  PetscInt         n_owned, first; /* how many, and the distributed place of the first */
-  PetscReal        shift_min;      /* the copy is P + shift_min * mean diagonal * I */
-  Mat              serial;         /* the serial matrix the layout below was made for */
-  PetscObjectState serial_state;   /* and its nonzero state then */
-  PetscInt        *column;         /* per value of the owned serial rows: its distributed column */
-  Mat              P;              /* MATMPIAIJ, or MATIS with BDDC */
+  PetscInt        *position;                                         /* per free node: its place in the distributed order */
+  PetscInt        *owned;                                            /* this rank's free nodes, ascending */
+  PetscInt         n_owned, first;                                   /* how many, and the distributed place of the first */
+  PetscReal        shift_min;                                        /* the copy is P + shift_min * mean diagonal * I */
+  PetscInt        *touching[FN_MAX_TERMS], n_touching[FN_MAX_TERMS]; /* per term the elements that touch the owned nodes */
+  Mat              serial;                                           /* the serial matrix the layout below was made for */
+  PetscObjectState serial_state;                                     /* and its nonzero state then */
+  PetscInt        *column;                                           /* per value of the owned serial rows: its distributed column */
+  Mat              P;                                                /* MATMPIAIJ, or MATIS with BDDC */
   /* BDDC's subassembly (subassembled): the positions the caller assembles
      the convex part at, which the ranks' own elements are assembled at too;
      per term the elements this rank owns; the free nodes they touch with the
@@ -48,7 +52,7 @@ struct _p_FNDistributedPC {
   VecScatter       to_all;
 };
 
-static PetscLogEvent event_copy = -1;
+static PetscLogEvent event_rows = -1, event_copy;
 
 /* METIS's k-way partition of the free nodes, joined by segments and link
    springs (broken or not: the split is fixed for the run), into the ranks'
@@ -160,34 +164,85 @@ static PetscErrorCode Layout(FNDistributedPC d, Mat S)
   PetscFunctionReturn(0);
 }
 
-/* The shift of the distributed matrix: -cholmod_shift_min times the mean
-   diagonal of the whole matrix, which every rank holds: the same shift on
-   every rank without a reduction. */
+/* Per term the elements that touch this rank's nodes, or with first_only
+   those whose first free node is its own (each element on one rank);
+   broken ones left out. */
+static PetscErrorCode SelectElements(FNDistributedPC d, PetscBool first_only, PetscInt *element[], PetscInt n_element[])
+{
+  const FNEnergy e = d->energy;
+
+  PetscFunctionBeginUser;
+  for (PetscInt t = 0; t < e->n_terms; t++) {
+    const FNTerm   term = e->term[t];
+    const PetscInt npe  = term->npe;
+    PetscCall(PetscFree(element[t]));
+    PetscCall(PetscMalloc1(PetscMax(term->n_elements, 1), &element[t]));
+    n_element[t] = 0;
+    for (PetscInt el = 0; el < term->n_elements; el++) {
+      PetscBool mine = PETSC_FALSE;
+      if (FNTermElementBroken(term, el)) continue;
+      for (PetscInt a = 0; a < npe; a++) {
+        const PetscInt f = e->dof[term->element[el * npe + a]];
+        if (f < 0) continue;
+        mine = Owns(d, f);
+        if (mine || first_only) break;
+      }
+      if (mine) element[t][n_element[t]++] = el;
+    }
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNDistributedPCAssembleRows(FNDistributedPC d, const PetscReal *x, Mat S)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(event_rows, 0, 0, 0, 0));
+  PetscCall(SelectElements(d, PETSC_FALSE, d->touching, d->n_touching));
+  PetscCall(FNEnergyConvexHessianOfElements(d->energy, x, d->touching, d->n_touching, S));
+  PetscCall(PetscLogEventEnd(event_rows, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}
+
+/* The copy's shift: -cholmod_shift_min times the mean diagonal of the
+   whole matrix, its entries gathered from the ranks' rows of S and summed
+   in the serial order, so that the shift is the same on every rank and
+   the serial matrix's to the last bit. */
 static PetscErrorCode Shift(FNDistributedPC d, Mat S, PetscReal *shift)
 {
-  Vec diagonal;
+  Vec                diagonal;
+  const PetscScalar *all, *full;
+  PetscScalar       *share;
 
   PetscFunctionBeginUser;
   PetscCall(MatCreateVecs(S, &diagonal, NULL));
   PetscCall(MatGetDiagonal(S, diagonal));
-  PetscCall(VecSum(diagonal, shift));
+  PetscCall(VecGetArrayRead(diagonal, &full));
+  PetscCall(VecGetArrayWrite(d->x, &share));
+  for (PetscInt l = 0; l < d->n_owned; l++)
+    for (PetscInt k = 0; k < 3; k++) share[3 * l + k] = full[3 * d->owned[l] + k];
+  PetscCall(VecRestoreArrayWrite(d->x, &share));
+  PetscCall(VecRestoreArrayRead(diagonal, &full));
   PetscCall(VecDestroy(&diagonal));
+  PetscCall(VecScatterBegin(d->to_all, d->x, d->x_all, INSERT_VALUES, SCATTER_FORWARD));
+  PetscCall(VecScatterEnd(d->to_all, d->x, d->x_all, INSERT_VALUES, SCATTER_FORWARD));
+  PetscCall(VecGetArrayRead(d->x_all, &all));
+  *shift = 0;
+  for (PetscInt i = 0; i < d->n_free; i++)
+    for (PetscInt k = 0; k < 3; k++) *shift += all[3 * d->position[i] + k];
+  PetscCall(VecRestoreArrayRead(d->x_all, &all));
   *shift *= d->shift_min / PetscMax(3 * d->n_free, 1);
   PetscFunctionReturn(0);
 }
 
 /* The owned rows of S + shift into the distributed matrix. */
-static PetscErrorCode Copy(FNDistributedPC d, Mat S)
+static PetscErrorCode Copy(FNDistributedPC d, Mat S, PetscReal shift)
 {
   const PetscInt    *ia, *ja;
   const PetscScalar *a;
   PetscInt           n;
-  PetscReal          shift;
   PetscBool          done;
 
   PetscFunctionBeginUser;
-  PetscCall(PetscLogEventBegin(event_copy, 0, 0, 0, 0));
-  PetscCall(Shift(d, S, &shift));
   PetscCall(MatGetRowIJ(S, 0, PETSC_FALSE, PETSC_FALSE, &n, &ia, &ja, &done));
   PetscCall(MatSeqAIJGetArrayRead(S, &a));
   for (PetscInt l = 0, v = 0; l < d->n_owned; l++)
@@ -201,7 +256,6 @@ static PetscErrorCode Copy(FNDistributedPC d, Mat S)
   PetscCall(MatAssemblyBegin(d->P, MAT_FINAL_ASSEMBLY));
   PetscCall(MatAssemblyEnd(d->P, MAT_FINAL_ASSEMBLY));
   PetscCall(MatShift(d->P, shift));
-  PetscCall(PetscLogEventEnd(event_copy, 0, 0, 0, 0));
   PetscFunctionReturn(0);
 }
 
@@ -229,9 +283,9 @@ static PetscErrorCode CreateInner(FNDistributedPC d)
   PetscFunctionReturn(0);
 }
 
-/* This rank's elements, those whose first free node it owns (broken ones
-   left out), and the free nodes they touch with its own; *changed when
-   those nodes differ from the last set-up's. */
+/* This rank's elements (those whose first free node it owns) and the free
+   nodes they touch with its own; *changed when those nodes differ from the
+   last set-up's. */
 static PetscErrorCode OwnElements(FNDistributedPC d, PetscBool *changed)
 {
   const FNEnergy e = d->energy;
@@ -239,24 +293,17 @@ static PetscErrorCode OwnElements(FNDistributedPC d, PetscBool *changed)
   PetscInt       n = 0;
 
   PetscFunctionBeginUser;
+  PetscCall(SelectElements(d, PETSC_TRUE, d->element, d->n_element));
   PetscCall(PetscCalloc1(d->n_free, &touched));
   for (PetscInt l = 0; l < d->n_owned; l++) touched[d->owned[l]] = PETSC_TRUE;
   for (PetscInt t = 0; t < e->n_terms; t++) {
     const FNTerm   term = e->term[t];
     const PetscInt npe  = term->npe;
-    PetscCall(PetscFree(d->element[t]));
-    PetscCall(PetscMalloc1(PetscMax(term->n_elements, 1), &d->element[t]));
-    d->n_element[t] = 0;
-    for (PetscInt el = 0; el < term->n_elements; el++) {
-      PetscInt a = 0;
-      while (a < npe && e->dof[term->element[el * npe + a]] < 0) a++;
-      if (a == npe || !Owns(d, e->dof[term->element[el * npe + a]]) || FNTermElementBroken(term, el)) continue;
-      d->element[t][d->n_element[t]++] = el;
-      for (a = 0; a < npe; a++) {
-        const PetscInt f = e->dof[term->element[el * npe + a]];
+    for (PetscInt k = 0; k < d->n_element[t]; k++)
+      for (PetscInt a = 0; a < npe; a++) {
+        const PetscInt f = e->dof[term->element[d->element[t][k] * npe + a]];
         if (f >= 0) touched[f] = PETSC_TRUE;
       }
-    }
   }
   for (PetscInt i = 0; i < d->n_free; i++) n += touched[i];
   *changed = (PetscBool)(n != d->n_local);
@@ -278,14 +325,12 @@ static PetscErrorCode OwnElements(FNDistributedPC d, PetscBool *changed)
    convex part, shifted as the copy is (MatShift() on a MATIS splits the
    shift over the ranks that share a node), with the free nodes' rigid-body
    modes as its near-null space. */
-static PetscErrorCode Subassemble(FNDistributedPC d, Mat S, PetscBool pattern_changed)
+static PetscErrorCode Subassemble(FNDistributedPC d, Mat S, PetscBool pattern_changed, PetscReal shift)
 {
   const PetscInt N             = 3 * d->n_free;
   PetscBool      local_changed = PETSC_FALSE;
-  PetscReal      shift;
 
   PetscFunctionBeginUser;
-  PetscCall(PetscLogEventBegin(event_copy, 0, 0, 0, 0));
   PetscCall(OwnElements(d, &local_changed));
   /* Laid out again on every rank when it is on any: the layout is collective. */
   PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &local_changed, 1, MPIU_BOOL, MPI_LOR, d->comm));
@@ -320,7 +365,6 @@ static PetscErrorCode Subassemble(FNDistributedPC d, Mat S, PetscBool pattern_ch
   PetscCall(MatISSetLocalMat(d->P, d->local_matrix));
   PetscCall(MatAssemblyBegin(d->P, MAT_FINAL_ASSEMBLY));
   PetscCall(MatAssemblyEnd(d->P, MAT_FINAL_ASSEMBLY));
-  PetscCall(Shift(d, S, &shift));
   PetscCall(MatShift(d->P, shift));
   PetscCall(MatSetOption(d->P, MAT_SPD, PETSC_TRUE));
   {
@@ -342,7 +386,6 @@ static PetscErrorCode Subassemble(FNDistributedPC d, Mat S, PetscBool pattern_ch
     PetscCall(MatNullSpaceDestroy(&modes));
     PetscCall(VecDestroy(&coordinates));
   }
-  PetscCall(PetscLogEventEnd(event_copy, 0, 0, 0, 0));
   PetscFunctionReturn(0);
 }
 
@@ -352,25 +395,25 @@ static PetscErrorCode SetUp(PC pc)
   Mat              S;
   PetscObjectState state;
   PetscBool        pattern_changed;
+  PetscReal        shift = 0;
 
   PetscFunctionBeginUser;
   PetscCall(PCShellGetContext(pc, &d));
   PetscCall(PCGetOperators(pc, NULL, &S));
+  PetscCall(PetscLogEventBegin(event_copy, 0, 0, 0, 0));
   PetscCall(MatGetNonzeroState(S, &state));
   pattern_changed = (PetscBool)(S != d->serial || state != d->serial_state);
+  PetscCall(Shift(d, S, &shift));
   if (d->subassembled)
-    PetscCall(Subassemble(d, S, pattern_changed));
+    PetscCall(Subassemble(d, S, pattern_changed, shift));
   else {
     if (pattern_changed || !d->P) PetscCall(Layout(d, S));
-    PetscCall(Copy(d, S));
+    PetscCall(Copy(d, S, shift));
   }
+  PetscCall(PetscLogEventEnd(event_copy, 0, 0, 0, 0));
   /* What the layouts above were made for. */
   d->serial       = S;
   d->serial_state = state;
-  if (!d->b) {
-    PetscCall(MatCreateVecs(d->P, &d->x, &d->b));
-    PetscCall(VecScatterCreateToAll(d->x, &d->to_all, &d->x_all));
-  }
   PetscCall(PCSetUp(d->inner));
   {
     PCFailedReason reason;
@@ -420,7 +463,10 @@ static PetscErrorCode Destroy(PC pc)
   PetscCall(VecScatterDestroy(&d->to_all));
   PetscCall(PetscFree2(d->position, d->owned));
   PetscCall(PetscFree(d->column));
-  for (PetscInt t = 0; t < FN_MAX_TERMS; t++) PetscCall(PetscFree(d->element[t]));
+  for (PetscInt t = 0; t < FN_MAX_TERMS; t++) {
+    PetscCall(PetscFree(d->element[t]));
+    PetscCall(PetscFree(d->touching[t]));
+  }
   PetscCall(PetscFree(d->local));
   PetscCall(ISDestroy(&d->local_dofs));
   PetscCall(MatDestroy(&d->owned_values));
@@ -434,9 +480,10 @@ PetscErrorCode FNDistributedPCCreate(FNEnergy energy, const PetscReal *x, MPI_Co
   FNDistributedPC d;
 
   PetscFunctionBeginUser;
-  if (event_copy < 0) {
+  if (event_rows < 0) {
     PetscClassId id;
     PetscCall(PetscClassIdRegister("fibrilnet distributed", &id));
+    PetscCall(PetscLogEventRegister("FNDistRows", id, &event_rows));
     PetscCall(PetscLogEventRegister("FNDistCopy", id, &event_copy));
   }
   PetscCall(PetscNew(&d));
@@ -447,6 +494,14 @@ PetscErrorCode FNDistributedPCCreate(FNEnergy energy, const PetscReal *x, MPI_Co
   d->shift_min = 1e-4;
   PetscCall(PetscOptionsGetReal(NULL, NULL, "-cholmod_shift_min", &d->shift_min, NULL));
   PetscCall(Partition(d));
+  /* The parallel preconditioner's right-hand side and result, in the
+     distributed order, and the result gathered whole on every rank. */
+  PetscCall(VecCreate(comm, &d->x));
+  PetscCall(VecSetSizes(d->x, 3 * d->n_owned, 3 * d->n_free));
+  PetscCall(VecSetBlockSize(d->x, 3));
+  PetscCall(VecSetType(d->x, VECMPI));
+  PetscCall(VecDuplicate(d->x, &d->b));
+  PetscCall(VecScatterCreateToAll(d->x, &d->to_all, &d->x_all));
   PetscCall(CreateInner(d));
   PetscCall(PCSetType(pc, PCNONE)); /* frees what the serial PC held */
   PetscCall(PCSetType(pc, PCSHELL));

@@ -16,23 +16,24 @@
 #include "fibrilnet.h"
 
 struct _p_FNEquilibrium {
-  FNEnergy    energy;
-  PetscReal  *x;        /* full positions, shared with the owner */
-  PetscReal  *gradient; /* all nodes */
-  SNES        snes;
-  FNCholmod   chol;      /* NULL when the user chose another -pc_type: */
-  FNLag       pc_lag;    /* when that PETSc preconditioner is rebuilt */
-  PetscInt    pc_builds; /* and how many times it was */
-  FNRelax     relax;
-  FNStability stability; /* NULL: -ramp_stability false */
-  Vec         u, v, u_try;
-  PetscReal   g0, rtol, atol, stall_rtol;
-  PetscReal   solve_rtol;        /* this solve's: -ramp_rtol or looser */
-  PetscReal   checkpoint_gnorm;  /* |g| at the last tenth Newton iteration, for the creep test */
-  PetscReal   checkpoint_energy; /* the energy then, and at the solve's start */
-  PetscReal   start_energy;
-  PetscInt    budget, budgets; /* iterations a solve is given, and how many times that while it progresses */
-  PetscInt    refactor_its, max_escapes;
+  FNEnergy        energy;
+  PetscReal      *x;        /* full positions, shared with the owner */
+  PetscReal      *gradient; /* all nodes */
+  SNES            snes;
+  FNCholmod       chol;      /* NULL when the user chose another -pc_type: */
+  FNLag           pc_lag;    /* when that PETSc preconditioner is rebuilt */
+  PetscInt        pc_builds; /* and how many times it was */
+  FNDistributedPC dist;      /* on a network that spans ranks: the preconditioner (the PC owns it) */
+  FNRelax         relax;
+  FNStability     stability; /* NULL: -ramp_stability false */
+  Vec             u, v, u_try;
+  PetscReal       g0, rtol, atol, stall_rtol;
+  PetscReal       solve_rtol;        /* this solve's: -ramp_rtol or looser */
+  PetscReal       checkpoint_gnorm;  /* |g| at the last tenth Newton iteration, for the creep test */
+  PetscReal       checkpoint_energy; /* the energy then, and at the solve's start */
+  PetscReal       start_energy;
+  PetscInt        budget, budgets; /* iterations a solve is given, and how many times that while it progresses */
+  PetscInt        refactor_its, max_escapes;
   /* The full positions the CHOLMOD factor in use was computed at (the
      energy keeps the elements it was computed from): a checkpoint holds
      them, not the factor, which is computed from them again. */
@@ -90,7 +91,8 @@ static PetscErrorCode FormGradient(SNES snes, Vec u, Vec g, void *ctx)
    for the CHOLMOD factor assembled only when it will be factored; for a
    PETSc preconditioner every time (a new pattern
    clears the matrix, and its finest level may apply the matrix itself),
-   the preconditioner rebuilt only when the lagging rule says so. */
+   the preconditioner rebuilt only when the lagging rule says so; over
+   several ranks only when it is rebuilt, each rank its own rows. */
 static PetscErrorCode FormHessian(SNES snes, Vec u, Mat J, Mat P, void *ctx)
 {
   FNEquilibrium eq = (FNEquilibrium)ctx;
@@ -109,7 +111,10 @@ static PetscErrorCode FormHessian(SNES snes, Vec u, Mat J, Mat P, void *ctx)
     PetscCall(FNCholmodRefactorPending(eq->chol, P, &build));
   else
     build = (PetscBool)(eq->pc_lag.due || !eq->pc_builds);
-  if (build || !eq->chol) PetscCall(FNEnergyConvexHessian(eq->energy, eq->x, &H_convex));
+  if (eq->dist) {
+    if (build) PetscCall(FNDistributedPCAssembleRows(eq->dist, eq->x, P));
+  } else if (build || !eq->chol)
+    PetscCall(FNEnergyConvexHessian(eq->energy, eq->x, &H_convex));
   if (build) {
     PetscCall(PetscArraycpy(eq->x_factor, eq->x, 3 * eq->energy->net->n_nodes));
     PetscCall(FNEnergyKeep(eq->energy));
@@ -153,8 +158,14 @@ static PetscErrorCode PostSolve(KSP ksp, Vec b, Vec x, void *ctx)
     PetscCall(PetscInfo(ksp, "Negative curvature after %" PetscInt_FMT " CG iterations: taking the truncated Newton step\n", its));
   if (eq->chol)
     PetscCall(FNCholmodSolveDone(eq->chol, its, (PetscBool)(reason < 0 && reason != KSP_DIVERGED_INDEFINITE_MAT)));
-  else
+  else {
     FNLagSolveDone(&eq->pc_lag, its, (PetscBool)(reason < 0 && reason != KSP_DIVERGED_INDEFINITE_MAT));
+    /* The preconditioner is kept until FormHessian() rebuilds it: one set
+       up outside a Newton step (by the stability check's or a saddle's
+       PCApply()) would be built from a convex part that a local
+       relaxation's new pattern has cleared since. */
+    PetscCall(KSPSetReusePreconditioner(ksp, PETSC_TRUE));
+  }
   PetscFunctionReturn(0);
 }
 
@@ -307,10 +318,9 @@ PetscErrorCode FNEquilibriumCreate(FNEnergy energy, PetscReal *x, PetscBool brea
   PetscCall(PCGetType(pc, &type));
   PetscCallMPI(MPI_Comm_size(energy->net->comm, &ranks));
   if (ranks > 1) {
-    FNDistributedPC dist;
     eq->chol = NULL;
-    PetscCall(FNDistributedPCCreate(energy, x, energy->net->comm, pc, &dist));
-    PetscCall(FNDistributedPCGetInner(dist, &built));
+    PetscCall(FNDistributedPCCreate(energy, x, energy->net->comm, pc, &eq->dist));
+    PetscCall(FNDistributedPCGetInner(eq->dist, &built));
   } else if (strcmp(type, PCSHELL)) {
     PetscCheck(strcmp(type, PCBDDC), PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG,
                "-pc_type bddc: BDDC splits the network over the ranks of mpirun -n N (N > 1), this run has one; on one rank leave -pc_type out (the CHOLMOD factor) or use -options_file petsc-options/solver-iterative.opts");

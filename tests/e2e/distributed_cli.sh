@@ -12,14 +12,17 @@
 # BDDC (petsc-options/solver-bddc.opts): the curve, the breaks and a
 # resumed run's files. With GAMG (solver-iterative.opts) 2 ranks take no
 # more CG iterations than one (within 10 %), and a resumed run's files are
-# the uninterrupted run's.
+# the uninterrupted run's. The quick start's 40-fibril sample fails on 2
+# ranks with the one-rank sigma_c to 1 % (default tolerances). Then the unit checks that need 2 ranks
+# (tests/unit/mpi_distributed.c: the preconditioner from each rank's own
+# rows of the convex part is the one from the whole matrix).
 # Output: "ok NAME" / "not ok NAME: why" (skipped without mpirun).
 set -u
 cd "$(dirname "$0")/../.." || exit 2
 . tests/e2e/lib/resume.sh
 command -v python3 > /dev/null || { echo "distributed_cli.sh: python3 not found" >&2; exit 2; }
 bin=${FIBRILNET:-bin/fibrilnet}
-tests="distributed_curve_is_the_one_rank_curve distributed_lowest_curvature_agrees distributed_files_written_once distributed_same_files_twice distributed_breaks_are_the_one_rank_breaks distributed_resume_elsewhere_warns distributed_resume_same_files distributed_bddc_curve_is_the_one_rank_curve distributed_bddc_breaks_are_the_one_rank_breaks distributed_bddc_resume_same_files distributed_gamg_iterates_as_one_rank distributed_gamg_resume_same_files"
+tests="distributed_curve_is_the_one_rank_curve distributed_lowest_curvature_agrees distributed_files_written_once distributed_same_files_twice distributed_breaks_are_the_one_rank_breaks distributed_resume_elsewhere_warns distributed_resume_same_files distributed_bddc_curve_is_the_one_rank_curve distributed_bddc_breaks_are_the_one_rank_breaks distributed_bddc_resume_same_files distributed_gamg_iterates_as_one_rank distributed_gamg_resume_same_files distributed_quick_start_to_failure distributed_own_rows_give_the_whole_matrix_preconditioner_bjacobi distributed_own_rows_give_the_whole_matrix_preconditioner_gamg distributed_own_rows_give_the_whole_matrix_preconditioner_bddc"
 if ! command -v mpirun > /dev/null; then
   for t in $tests; do echo "ok $t # skip: mpirun not installed"; done
   exit 0
@@ -54,6 +57,14 @@ gamg="$net -strain_max 0.04 -fracture false -options_file petsc-options/solver-i
 "$bin" ramp $gamg -out "$tmp/gamg1" > "$tmp/gamg1.log" 2>&1
 # shellcheck disable=SC2086
 mpi "$bin" ramp $gamg -out "$tmp/gamg2" > "$tmp/gamg2.log" 2>&1
+# The quick start's options to failure (default tolerances), 40 fibrils:
+# the preconditioner is set up again only by a Newton step, never by the
+# stability check from a convex part a relaxation's new pattern cleared.
+quick="-options_file petsc-options/quick-start.opts -fibrils 40 -strain_max 0.4"
+# shellcheck disable=SC2086
+"$bin" ramp $quick -out "$tmp/quick1" > "$tmp/quick1.log" 2>&1
+# shellcheck disable=SC2086
+mpi "$bin" ramp $quick -out "$tmp/quick2" > "$tmp/quick2.log" 2>&1
 TMP="$tmp" python3 - <<'PY'
 import csv, os, re
 TMP = os.environ["TMP"]
@@ -111,6 +122,12 @@ def linear_its(run):
     return sum(int(r["linear_its"]) for r in rows(run))
 g1, g2 = linear_its("gamg1"), linear_its("gamg2")
 check("distributed_gamg_iterates_as_one_rank", len(rows("gamg2")) == 9 and 0 < g2 <= 1.1 * g1, "CG iterations %d on 2 ranks against %d on one, %d rows" % (g2, g1, len(rows("gamg2"))))
+q1, q2 = rows("quick1", "fracture.csv"), rows("quick2", "fracture.csv")
+if q1 and q2 and q1[0]["failed"] == "1" and q2[0]["failed"] == "1":
+    s1, s2 = float(q1[0]["peak_stress_MPa"]), float(q2[0]["peak_stress_MPa"])
+    check("distributed_quick_start_to_failure", abs(s1 - s2) <= 0.01 * s1, "sigma_c %.6g on 2 ranks against %.6g on one" % (s2, s1))
+else:
+    check("distributed_quick_start_to_failure", False, "a run did not fail: %s" % open(os.path.join(TMP, "quick2.log")).read()[-300:])
 same_breaks("distributed_breaks_are_the_one_rank_breaks", "break2")
 same_breaks("distributed_bddc_breaks_are_the_one_rank_breaks", "bddc_break")
 PY
@@ -138,3 +155,8 @@ if grep -q "warning: the run in .* was on 2 ranks, this one is on 1" "$tmp/resum
 # shellcheck disable=SC2086
 resumed_same_files distributed_bddc_resume_same_files bddc_killed $bddc
 resumed_same_files distributed_gamg_resume_same_files gamg_killed -options_file petsc-options/solver-iterative.opts
+unit=${FIBRILNET_BUILD:-build}/tests/mpi_distributed
+out=$(mpi "$unit" 2>&1)
+status=$?
+grep -e "^ok " -e "^not ok " <<<"$out"
+if [ "$status" -ne 0 ] && ! grep -q "^not ok " <<<"$out"; then echo "not ok distributed_unit_checks: $unit on 2 ranks exited with $status: $(tail -c 300 <<<"$out")"; fi

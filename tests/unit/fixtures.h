@@ -1,6 +1,6 @@
 /* Networks and a ramp runner shared by the solver's unit tests: straight
    chains along y between the grips, small generated networks, and a monitor
-   that keeps every row. */
+   that keeps every row (not every test uses every one: PETSC_UNUSED). */
 #pragma once
 #include "fibrilnet.h"
 #include "check.h"
@@ -17,7 +17,7 @@ typedef struct {
   char          message[256];
 } Record;
 
-static PetscErrorCode Keep(FNRamp ramp, const FNRampRow *row, const PetscReal *x, void *ctx)
+static PETSC_UNUSED PetscErrorCode Keep(FNRamp ramp, const FNRampRow *row, const PetscReal *x, void *ctx)
 {
   Record *rec = (Record *)ctx;
 
@@ -31,7 +31,7 @@ static PetscErrorCode Keep(FNRamp ramp, const FNRampRow *row, const PetscReal *x
 /* Runs the ramp with the options currently set; rec gets every row; prepare
    (may be NULL) sees the ramp before it runs. */
 typedef PetscErrorCode (*RampPrepare)(FNRamp ramp, void *ctx);
-static PetscErrorCode RunRampPrepared(FNNetwork net, Record *rec, PetscBool *completed, RampPrepare prepare, void *ctx)
+static PETSC_UNUSED PetscErrorCode RunRampPrepared(FNNetwork net, Record *rec, PetscBool *completed, RampPrepare prepare, void *ctx)
 {
   FNEnergy    energy;
   FNRamp      ramp;
@@ -51,14 +51,14 @@ static PetscErrorCode RunRampPrepared(FNNetwork net, Record *rec, PetscBool *com
   PetscFunctionReturn(0);
 }
 
-static PetscErrorCode RunRamp(FNNetwork net, Record *rec, PetscBool *completed)
+static PETSC_UNUSED PetscErrorCode RunRamp(FNNetwork net, Record *rec, PetscBool *completed)
 {
   return RunRampPrepared(net, rec, completed, NULL, NULL);
 }
 
 /* Adds a straight fibril of S segments along y from (x0, 1, z0), gripped at
    its two ends when gripped is set; returns the new node count. */
-static void AddChain(FNNetwork net, PetscInt fibril, PetscInt first, PetscInt S, PetscReal x0, PetscReal z0, PetscBool gripped, PetscReal imperfection, PetscInt *segment)
+static PETSC_UNUSED void AddChain(FNNetwork net, PetscInt fibril, PetscInt first, PetscInt S, PetscReal x0, PetscReal z0, PetscBool gripped, PetscReal imperfection, PetscInt *segment)
 {
   for (PetscInt i = 0; i <= S; i++) {
     const PetscInt n  = first + i;
@@ -77,7 +77,7 @@ static void AddChain(FNNetwork net, PetscInt fibril, PetscInt first, PetscInt S,
 }
 
 /* n_chains parallel chains 0.5 um apart (the last one floating when asked). */
-static PetscErrorCode BuildChains(PetscInt n_chains, PetscInt S, PetscBool last_floats, PetscReal imperfection, FNNetwork *net_out)
+static PETSC_UNUSED PetscErrorCode BuildChains(PetscInt n_chains, PetscInt S, PetscBool last_floats, PetscReal imperfection, FNNetwork *net_out)
 {
   FNNetwork net;
   PetscInt  segment = 0;
@@ -97,7 +97,7 @@ static PetscErrorCode BuildChains(PetscInt n_chains, PetscInt S, PetscBool last_
   PetscFunctionReturn(0);
 }
 
-static PetscErrorCode SetOptions(const char *const pairs[])
+static PETSC_UNUSED PetscErrorCode SetOptions(const char *const pairs[])
 {
   PetscFunctionBeginUser;
   PetscCall(PetscOptionsClear(NULL));
@@ -107,7 +107,7 @@ static PetscErrorCode SetOptions(const char *const pairs[])
 
 /* A generated network at about the paper's volume fraction (0.06) but of short
    fibrils (11 nodes) in a small box, dense enough that all of it joins the grips. */
-static PetscErrorCode GenerateSmall(const char *extra_option, const char *extra_value, FNNetwork *net)
+static PETSC_UNUSED PetscErrorCode GenerateSmall(const char *extra_option, const char *extra_value, FNNetwork *net)
 {
   PetscReal fraction = 0;
 
