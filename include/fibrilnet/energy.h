@@ -64,12 +64,13 @@ PetscErrorCode FNEnergyConvexHessian(FNEnergy energy, const PetscReal *x, Mat *P
 /* The same over the elements and pattern as they are, the contact list not
    refreshed at x (between FNEnergySwapKept() calls: the kept elements). */
 PetscErrorCode FNEnergyConvexHessianAsIs(FNEnergy energy, const PetscReal *x, Mat *P);
-/* The convex part of some elements only: per term t the n_subset[t]
-   elements subset[t], at x and as the elements are (not refreshed), into
-   M, a SeqAIJ with the pattern of the energy's own (MatDuplicate() of it);
-   the pattern must be current. The ranks that share a network each
+/* The Hessian (convex false) or its convex part of some elements only: per
+   term t the n_subset[t] elements subset[t], at x and as the elements are
+   (not refreshed), into M, a SeqAIJ with the pattern of the energy's own
+   (or the energy's own); the pattern must be current
+   (FNEnergyHessianPattern()). The ranks that share a network each
    assemble their own elements this way (solve/distributed.c). */
-PetscErrorCode FNEnergyConvexHessianOfElements(FNEnergy energy, const PetscReal *x, PetscInt *const subset[], const PetscInt n_subset[], Mat M);
+PetscErrorCode FNEnergyHessianOfElements(FNEnergy energy, const PetscReal *x, PetscBool convex, PetscInt *const subset[], const PetscInt n_subset[], Mat M);
 /* Keeps a copy of the elements as they are now (node rows, the terms'
    state, the broken flags): the solver keeps those its factor was computed
    from, to compute it again on resuming. */

@@ -84,6 +84,12 @@ PetscErrorCode FNDistributedPCGetInner(FNDistributedPC dist, PC *inner);
    to the last bit; the others hold parts of theirs, which the
    preconditioner does not read. */
 PetscErrorCode FNDistributedPCAssembleRows(FNDistributedPC dist, const PetscReal *x, Mat S);
+/* The exact Hessian at x over the ranks (the elements refreshed at x
+   first): each rank assembles its nodes' rows as above into the energy's
+   serial Hessian and copies them into a MATMPIAIJ; *H is a serial operator,
+   the same on every rank, whose products, diagonal and shift are that
+   matrix's (the result whole on every rank). Collective. */
+PetscErrorCode FNDistributedPCHessian(FNDistributedPC dist, const PetscReal *x, Mat *H);
 
 /* Local relaxation (nonlinear elimination): the energy minimised over a
    region of free nodes while every other node is held. */

@@ -13,7 +13,11 @@
    the last bit), copies them into the distributed one, applies the parallel
    preconditioner to its share of the right-hand side, which every rank
    holds whole, and receives the whole result back (VecScatterCreateToAll),
-   so every rank goes on with the same numbers.
+   so every rank goes on with the same numbers. The exact Hessian, for
+   Newton's CG, the line search and the stability check, is spread the same
+   way (FNDistributedPCHessian()): each rank assembles its rows at every
+   Newton iteration, and the serial operator those see multiplies by the
+   distributed matrix.
    With -pc_type bddc the preconditioner's matrix is instead a MATIS, the
    sum of each rank's own matrix of its own elements (those whose first free
    node is its own) over the nodes they touch: BDDC's Neumann problems are
@@ -24,18 +28,25 @@
 #include <metis.h>
 
 struct _p_FNDistributedPC {
-  MPI_Comm         comm;
-  FNEnergy         energy;
-  PetscInt         n_free;
-  PetscInt        *position;                                         /* per free node: its place in the distributed order */
-  PetscInt        *owned;                                            /* this rank's free nodes, ascending */
-  PetscInt         n_owned, first;                                   /* how many, and the distributed place of the first */
-  PetscReal        shift_min;                                        /* the copy is P + shift_min * mean diagonal * I */
-  PetscInt        *touching[FN_MAX_TERMS], n_touching[FN_MAX_TERMS]; /* per term the elements that touch the owned nodes */
-  Mat              serial;                                           /* the serial matrix the layout below was made for */
-  PetscObjectState serial_state;                                     /* and its nonzero state then */
-  PetscInt        *column;                                           /* per value of the owned serial rows: its distributed column */
-  Mat              P;                                                /* MATMPIAIJ, or MATIS with BDDC */
+  MPI_Comm  comm;
+  FNEnergy  energy;
+  PetscInt  n_free;
+  PetscInt *position;       /* per free node: its place in the distributed order */
+  PetscInt *owned;          /* this rank's free nodes, ascending */
+  PetscInt  n_owned, first; /* how many, and the distributed place of the first */
+  PetscReal shift_min;      /* the copy is P + shift_min * mean diagonal * I */
+  /* Per term the elements that touch the owned nodes. */
+  PetscInt        *touching[FN_MAX_TERMS], n_touching[FN_MAX_TERMS];
+  Mat              serial;       /* the serial matrix the layout below was made for */
+  PetscObjectState serial_state; /* and its nonzero state then */
+  PetscInt        *column;       /* per value of the owned serial rows: its distributed column */
+  Mat              P;            /* MATMPIAIJ, or MATIS with BDDC */
+  /* The exact Hessian's owned rows over the ranks (H), laid out for the
+     serial matrix H_serial's nonzero state H_state (H_column as column
+     above), and the serial operator of its products. */
+  Mat              H, H_serial, product;
+  PetscObjectState H_state;
+  PetscInt        *H_column;
   /* BDDC's subassembly (subassembled): the positions the caller assembles
      the convex part at, which the ranks' own elements are assembled at too;
      per term the elements this rank owns; the free nodes they touch with the
@@ -118,10 +129,12 @@ static inline PetscBool Owns(FNDistributedPC d, PetscInt node)
   return (PetscBool)(d->position[node] >= d->first && d->position[node] < d->first + d->n_owned);
 }
 
-/* The distributed matrix laid out for the serial one's pattern (the owned
-   rows' columns in the distributed order, preallocated exactly), the
-   parallel preconditioner's operator from now on. */
-static PetscErrorCode Layout(FNDistributedPC d, Mat S)
+/* A distributed matrix laid out for the serial one's pattern (the owned
+   rows' columns in the distributed order, *column, preallocated exactly),
+   in blocks of 3 (a node's unknowns), as the serial matrix has them: GAMG
+   aggregates nodes, not single unknowns, and takes the three translations
+   as its near-null space. */
+static PetscErrorCode Layout(FNDistributedPC d, Mat S, PetscInt **column, Mat *M)
 {
   const PetscInt *ia, *ja;
   PetscInt        n, *d_nnz, *o_nnz, values = 0, N = 3 * d->n_free;
@@ -129,17 +142,17 @@ static PetscErrorCode Layout(FNDistributedPC d, Mat S)
 
   PetscFunctionBeginUser;
   PetscCall(MatGetRowIJ(S, 0, PETSC_FALSE, PETSC_FALSE, &n, &ia, &ja, &done));
-  PetscCheck(done && n == N, PETSC_COMM_SELF, PETSC_ERR_PLIB, "The convex part's rows are not readable");
+  PetscCheck(done && n == N, PETSC_COMM_SELF, PETSC_ERR_PLIB, "The Hessian's rows are not readable");
   for (PetscInt l = 0; l < d->n_owned; l++) values += ia[3 * d->owned[l] + 3] - ia[3 * d->owned[l]];
-  PetscCall(PetscFree(d->column));
-  PetscCall(PetscMalloc1(values, &d->column));
+  PetscCall(PetscFree(*column));
+  PetscCall(PetscMalloc1(values, column));
   PetscCall(PetscCalloc2(3 * d->n_owned, &d_nnz, 3 * d->n_owned, &o_nnz));
   for (PetscInt l = 0, v = 0; l < d->n_owned; l++)
     for (PetscInt k = 0; k < 3; k++) {
       const PetscInt row = 3 * d->owned[l] + k;
       for (PetscInt e = ia[row]; e < ia[row + 1]; e++) {
         const PetscInt node = ja[e] / 3;
-        d->column[v++]      = 3 * d->position[node] + ja[e] % 3;
+        (*column)[v++]      = 3 * d->position[node] + ja[e] % 3;
         if (Owns(d, node))
           d_nnz[3 * l + k]++;
         else
@@ -147,20 +160,15 @@ static PetscErrorCode Layout(FNDistributedPC d, Mat S)
       }
     }
   PetscCall(MatRestoreRowIJ(S, 0, PETSC_FALSE, PETSC_FALSE, &n, &ia, &ja, &done));
-  PetscCall(MatDestroy(&d->P));
-  /* Blocks of 3 (a node's unknowns), as the serial matrix has them: GAMG
-     aggregates nodes, not single unknowns, and takes the three
-     translations as its near-null space. */
-  PetscCall(MatCreate(d->comm, &d->P));
-  PetscCall(MatSetSizes(d->P, 3 * d->n_owned, 3 * d->n_owned, N, N));
-  PetscCall(MatSetBlockSize(d->P, 3));
-  PetscCall(MatSetType(d->P, MATMPIAIJ));
-  PetscCall(MatMPIAIJSetPreallocation(d->P, 0, d_nnz, 0, o_nnz));
-  PetscCall(MatSetOption(d->P, MAT_NO_OFF_PROC_ENTRIES, PETSC_TRUE));
-  PetscCall(MatSetOption(d->P, MAT_NEW_NONZERO_ALLOCATION_ERR, PETSC_TRUE));
+  PetscCall(MatDestroy(M));
+  PetscCall(MatCreate(d->comm, M));
+  PetscCall(MatSetSizes(*M, 3 * d->n_owned, 3 * d->n_owned, N, N));
+  PetscCall(MatSetBlockSize(*M, 3));
+  PetscCall(MatSetType(*M, MATMPIAIJ));
+  PetscCall(MatMPIAIJSetPreallocation(*M, 0, d_nnz, 0, o_nnz));
+  PetscCall(MatSetOption(*M, MAT_NO_OFF_PROC_ENTRIES, PETSC_TRUE));
+  PetscCall(MatSetOption(*M, MAT_NEW_NONZERO_ALLOCATION_ERR, PETSC_TRUE));
   PetscCall(PetscFree2(d_nnz, o_nnz));
-  PetscCall(MatSetOption(d->P, MAT_SPD, PETSC_TRUE)); /* P + a positive shift: definite */
-  PetscCall(PCSetOperators(d->inner, d->P, d->P));
   PetscFunctionReturn(0);
 }
 
@@ -198,8 +206,44 @@ PetscErrorCode FNDistributedPCAssembleRows(FNDistributedPC d, const PetscReal *x
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(event_rows, 0, 0, 0, 0));
   PetscCall(SelectElements(d, PETSC_FALSE, d->touching, d->n_touching));
-  PetscCall(FNEnergyConvexHessianOfElements(d->energy, x, d->touching, d->n_touching, S));
+  PetscCall(FNEnergyHessianOfElements(d->energy, x, PETSC_TRUE, d->touching, d->n_touching, S));
   PetscCall(PetscLogEventEnd(event_rows, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}
+
+/* The owned entries of a serial vector (every rank's the same) into this
+   rank's share of a distributed one. */
+static PetscErrorCode ToShare(FNDistributedPC d, Vec serial, Vec share)
+{
+  const PetscScalar *in;
+  PetscScalar       *out;
+
+  PetscFunctionBeginUser;
+  PetscCall(VecGetArrayRead(serial, &in));
+  PetscCall(VecGetArrayWrite(share, &out));
+  for (PetscInt l = 0; l < d->n_owned; l++)
+    for (PetscInt k = 0; k < 3; k++) out[3 * l + k] = in[3 * d->owned[l] + k];
+  PetscCall(VecRestoreArrayWrite(share, &out));
+  PetscCall(VecRestoreArrayRead(serial, &in));
+  PetscFunctionReturn(0);
+}
+
+/* A distributed vector (in d->x's layout) gathered whole into a serial one
+   on every rank, in the serial order. */
+static PetscErrorCode FromAll(FNDistributedPC d, Vec share, Vec serial)
+{
+  const PetscScalar *all;
+  PetscScalar       *out;
+
+  PetscFunctionBeginUser;
+  PetscCall(VecScatterBegin(d->to_all, share, d->x_all, INSERT_VALUES, SCATTER_FORWARD));
+  PetscCall(VecScatterEnd(d->to_all, share, d->x_all, INSERT_VALUES, SCATTER_FORWARD));
+  PetscCall(VecGetArrayRead(d->x_all, &all));
+  PetscCall(VecGetArrayWrite(serial, &out));
+  for (PetscInt i = 0; i < d->n_free; i++)
+    for (PetscInt k = 0; k < 3; k++) out[3 * i + k] = all[3 * d->position[i] + k];
+  PetscCall(VecRestoreArrayWrite(serial, &out));
+  PetscCall(VecRestoreArrayRead(d->x_all, &all));
   PetscFunctionReturn(0);
 }
 
@@ -209,33 +253,21 @@ PetscErrorCode FNDistributedPCAssembleRows(FNDistributedPC d, const PetscReal *x
    the serial matrix's to the last bit. */
 static PetscErrorCode Shift(FNDistributedPC d, Mat S, PetscReal *shift)
 {
-  Vec                diagonal;
-  const PetscScalar *all, *full;
-  PetscScalar       *share;
+  Vec diagonal;
 
   PetscFunctionBeginUser;
   PetscCall(MatCreateVecs(S, &diagonal, NULL));
   PetscCall(MatGetDiagonal(S, diagonal));
-  PetscCall(VecGetArrayRead(diagonal, &full));
-  PetscCall(VecGetArrayWrite(d->x, &share));
-  for (PetscInt l = 0; l < d->n_owned; l++)
-    for (PetscInt k = 0; k < 3; k++) share[3 * l + k] = full[3 * d->owned[l] + k];
-  PetscCall(VecRestoreArrayWrite(d->x, &share));
-  PetscCall(VecRestoreArrayRead(diagonal, &full));
+  PetscCall(ToShare(d, diagonal, d->x));
+  PetscCall(FromAll(d, d->x, diagonal));
+  PetscCall(VecSum(diagonal, shift));
   PetscCall(VecDestroy(&diagonal));
-  PetscCall(VecScatterBegin(d->to_all, d->x, d->x_all, INSERT_VALUES, SCATTER_FORWARD));
-  PetscCall(VecScatterEnd(d->to_all, d->x, d->x_all, INSERT_VALUES, SCATTER_FORWARD));
-  PetscCall(VecGetArrayRead(d->x_all, &all));
-  *shift = 0;
-  for (PetscInt i = 0; i < d->n_free; i++)
-    for (PetscInt k = 0; k < 3; k++) *shift += all[3 * d->position[i] + k];
-  PetscCall(VecRestoreArrayRead(d->x_all, &all));
   *shift *= d->shift_min / PetscMax(3 * d->n_free, 1);
   PetscFunctionReturn(0);
 }
 
-/* The owned rows of S + shift into the distributed matrix. */
-static PetscErrorCode Copy(FNDistributedPC d, Mat S, PetscReal shift)
+/* The owned rows of S into M, laid out for S's pattern (column). */
+static PetscErrorCode Copy(FNDistributedPC d, Mat S, const PetscInt *column, Mat M)
 {
   const PetscInt    *ia, *ja;
   const PetscScalar *a;
@@ -248,14 +280,13 @@ static PetscErrorCode Copy(FNDistributedPC d, Mat S, PetscReal shift)
   for (PetscInt l = 0, v = 0; l < d->n_owned; l++)
     for (PetscInt k = 0; k < 3; k++) {
       const PetscInt row = 3 * d->owned[l] + k, global = 3 * (d->first + l) + k, length = ia[row + 1] - ia[row];
-      PetscCall(MatSetValues(d->P, 1, &global, length, d->column + v, a + ia[row], INSERT_VALUES));
+      PetscCall(MatSetValues(M, 1, &global, length, column + v, a + ia[row], INSERT_VALUES));
       v += length;
     }
   PetscCall(MatSeqAIJRestoreArrayRead(S, &a));
   PetscCall(MatRestoreRowIJ(S, 0, PETSC_FALSE, PETSC_FALSE, &n, &ia, &ja, &done));
-  PetscCall(MatAssemblyBegin(d->P, MAT_FINAL_ASSEMBLY));
-  PetscCall(MatAssemblyEnd(d->P, MAT_FINAL_ASSEMBLY));
-  PetscCall(MatShift(d->P, shift));
+  PetscCall(MatAssemblyBegin(M, MAT_FINAL_ASSEMBLY));
+  PetscCall(MatAssemblyEnd(M, MAT_FINAL_ASSEMBLY));
   PetscFunctionReturn(0);
 }
 
@@ -360,7 +391,7 @@ static PetscErrorCode Subassemble(FNDistributedPC d, Mat S, PetscBool pattern_ch
     PetscCall(CreateInner(d));
     PetscCall(PCSetOperators(d->inner, d->P, d->P));
   }
-  PetscCall(FNEnergyConvexHessianOfElements(d->energy, d->positions, d->element, d->n_element, d->owned_values));
+  PetscCall(FNEnergyHessianOfElements(d->energy, d->positions, PETSC_TRUE, d->element, d->n_element, d->owned_values));
   PetscCall(MatCreateSubMatrix(d->owned_values, d->local_dofs, d->local_dofs, d->local_matrix ? MAT_REUSE_MATRIX : MAT_INITIAL_MATRIX, &d->local_matrix));
   PetscCall(MatISSetLocalMat(d->P, d->local_matrix));
   PetscCall(MatAssemblyBegin(d->P, MAT_FINAL_ASSEMBLY));
@@ -407,8 +438,13 @@ static PetscErrorCode SetUp(PC pc)
   if (d->subassembled)
     PetscCall(Subassemble(d, S, pattern_changed, shift));
   else {
-    if (pattern_changed || !d->P) PetscCall(Layout(d, S));
-    PetscCall(Copy(d, S, shift));
+    if (pattern_changed || !d->P) {
+      PetscCall(Layout(d, S, &d->column, &d->P));
+      PetscCall(MatSetOption(d->P, MAT_SPD, PETSC_TRUE)); /* P + a positive shift: definite */
+      PetscCall(PCSetOperators(d->inner, d->P, d->P));
+    }
+    PetscCall(Copy(d, S, d->column, d->P));
+    PetscCall(MatShift(d->P, shift));
   }
   PetscCall(PetscLogEventEnd(event_copy, 0, 0, 0, 0));
   /* What the layouts above were made for. */
@@ -425,27 +461,94 @@ static PetscErrorCode SetUp(PC pc)
 
 static PetscErrorCode Apply(PC pc, Vec b, Vec x)
 {
-  FNDistributedPC    d;
-  const PetscScalar *in, *all;
-  PetscScalar       *share, *out;
+  FNDistributedPC d;
 
   PetscFunctionBeginUser;
   PetscCall(PCShellGetContext(pc, &d));
-  PetscCall(VecGetArrayRead(b, &in));
-  PetscCall(VecGetArrayWrite(d->b, &share));
-  for (PetscInt l = 0; l < d->n_owned; l++)
-    for (PetscInt k = 0; k < 3; k++) share[3 * l + k] = in[3 * d->owned[l] + k];
-  PetscCall(VecRestoreArrayWrite(d->b, &share));
-  PetscCall(VecRestoreArrayRead(b, &in));
+  PetscCall(ToShare(d, b, d->b));
   PetscCall(PCApply(d->inner, d->b, d->x));
-  PetscCall(VecScatterBegin(d->to_all, d->x, d->x_all, INSERT_VALUES, SCATTER_FORWARD));
-  PetscCall(VecScatterEnd(d->to_all, d->x, d->x_all, INSERT_VALUES, SCATTER_FORWARD));
-  PetscCall(VecGetArrayRead(d->x_all, &all));
-  PetscCall(VecGetArrayWrite(x, &out));
-  for (PetscInt i = 0; i < d->n_free; i++)
-    for (PetscInt k = 0; k < 3; k++) out[3 * i + k] = all[3 * d->position[i] + k];
-  PetscCall(VecRestoreArrayWrite(x, &out));
-  PetscCall(VecRestoreArrayRead(d->x_all, &all));
+  PetscCall(FromAll(d, d->x, x));
+  PetscFunctionReturn(0);
+}
+
+/* The serial operator of the exact Hessian over the ranks: its products,
+   diagonal, norm and shift are the distributed matrix's. */
+static PetscErrorCode HessianMult(Mat A, Vec v, Vec y)
+{
+  FNDistributedPC d;
+
+  PetscFunctionBeginUser;
+  PetscCall(MatShellGetContext(A, &d));
+  PetscCall(ToShare(d, v, d->b));
+  PetscCall(MatMult(d->H, d->b, d->x));
+  PetscCall(FromAll(d, d->x, y));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode HessianDiagonal(Mat A, Vec y)
+{
+  FNDistributedPC d;
+
+  PetscFunctionBeginUser;
+  PetscCall(MatShellGetContext(A, &d));
+  PetscCall(MatGetDiagonal(d->H, d->x));
+  PetscCall(FromAll(d, d->x, y));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode HessianNorm(Mat A, NormType type, PetscReal *norm)
+{
+  FNDistributedPC d;
+
+  PetscFunctionBeginUser;
+  PetscCall(MatShellGetContext(A, &d));
+  PetscCall(MatNorm(d->H, type, norm));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode HessianShift(Mat A, PetscScalar a)
+{
+  FNDistributedPC d;
+
+  PetscFunctionBeginUser;
+  PetscCall(MatShellGetContext(A, &d));
+  PetscCall(MatShift(d->H, a));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNDistributedPCHessian(FNDistributedPC d, const PetscReal *x, Mat *H)
+{
+  const FNEnergy   e = d->energy;
+  const PetscInt   N = 3 * d->n_free;
+  PetscInt         n_values;
+  PetscObjectState state;
+
+  PetscFunctionBeginUser;
+  PetscCall(FNEnergyHessianPattern(e, x, &n_values)); /* the elements at x, and their pattern */
+  PetscCall(PetscLogEventBegin(event_rows, 0, 0, 0, 0));
+  PetscCall(SelectElements(d, PETSC_FALSE, d->touching, d->n_touching));
+  PetscCall(FNEnergyHessianOfElements(e, x, PETSC_FALSE, d->touching, d->n_touching, e->H));
+  PetscCall(PetscLogEventEnd(event_rows, 0, 0, 0, 0));
+  PetscCall(PetscLogEventBegin(event_copy, 0, 0, 0, 0));
+  PetscCall(MatGetNonzeroState(e->H, &state));
+  if (!d->H || e->H != d->H_serial || state != d->H_state) {
+    PetscCall(Layout(d, e->H, &d->H_column, &d->H));
+    PetscCall(MatSetOption(d->H, MAT_SYMMETRIC, PETSC_TRUE));
+    d->H_serial = e->H;
+    d->H_state  = state;
+  }
+  PetscCall(Copy(d, e->H, d->H_column, d->H));
+  PetscCall(PetscLogEventEnd(event_copy, 0, 0, 0, 0));
+  if (!d->product) {
+    PetscCall(MatCreateShell(PETSC_COMM_SELF, N, N, N, N, d, &d->product));
+    /* The shift goes to the distributed matrix, not into PETSc's bookkeeping. */
+    PetscCall(MatShellSetManageScalingShifts(d->product));
+    PetscCall(MatShellSetOperation(d->product, MATOP_MULT, (void (*)(void))HessianMult));
+    PetscCall(MatShellSetOperation(d->product, MATOP_GET_DIAGONAL, (void (*)(void))HessianDiagonal));
+    PetscCall(MatShellSetOperation(d->product, MATOP_SHIFT, (void (*)(void))HessianShift));
+    PetscCall(MatShellSetOperation(d->product, MATOP_NORM, (void (*)(void))HessianNorm));
+  }
+  *H = d->product;
   PetscFunctionReturn(0);
 }
 
@@ -463,6 +566,9 @@ static PetscErrorCode Destroy(PC pc)
   PetscCall(VecScatterDestroy(&d->to_all));
   PetscCall(PetscFree2(d->position, d->owned));
   PetscCall(PetscFree(d->column));
+  PetscCall(MatDestroy(&d->H));
+  PetscCall(MatDestroy(&d->product));
+  PetscCall(PetscFree(d->H_column));
   for (PetscInt t = 0; t < FN_MAX_TERMS; t++) {
     PetscCall(PetscFree(d->element[t]));
     PetscCall(PetscFree(d->touching[t]));

@@ -554,14 +554,14 @@ PetscErrorCode FNEnergyConvexHessianAsIs(FNEnergy e, const PetscReal *x, Mat *P)
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode FNEnergyConvexHessianOfElements(FNEnergy e, const PetscReal *x, PetscInt *const subset[], const PetscInt n_subset[], Mat M)
+PetscErrorCode FNEnergyHessianOfElements(FNEnergy e, const PetscReal *x, PetscBool convex, PetscInt *const subset[], const PetscInt n_subset[], Mat M)
 {
   const PetscInt *region[FN_MAX_TERMS];
   PetscInt        n_region[FN_MAX_TERMS];
   PetscErrorCode  ierr;
 
   PetscFunctionBeginUser;
-  PetscCheck(e->pattern_valid, PETSC_COMM_SELF, PETSC_ERR_ORDER, "The Hessian pattern is out of date: assemble the convex part first");
+  PetscCheck(e->pattern_valid, PETSC_COMM_SELF, PETSC_ERR_ORDER, "The Hessian pattern is out of date: assemble the Hessian first");
   /* The region's subsets (a local relaxation's) stand aside meanwhile. */
   for (PetscInt t = 0; t < e->n_terms; t++) {
     region[t]            = e->term[t]->subset;
@@ -569,7 +569,7 @@ PetscErrorCode FNEnergyConvexHessianOfElements(FNEnergy e, const PetscReal *x, P
     e->term[t]->subset   = subset[t];
     e->term[t]->n_subset = n_subset[t];
   }
-  ierr = Assemble(e, x, PETSC_TRUE, M);
+  ierr = Assemble(e, x, convex, M);
   for (PetscInt t = 0; t < e->n_terms; t++) {
     e->term[t]->subset   = region[t];
     e->term[t]->n_subset = n_region[t];

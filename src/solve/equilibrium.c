@@ -85,6 +85,18 @@ static PetscErrorCode FormGradient(SNES snes, Vec u, Vec g, void *ctx)
   PetscFunctionReturn(0);
 }
 
+/* The exact Hessian at eq->x: the energy's matrix, or on a network that
+   spans ranks the operator of each rank's rows (solve/distributed.c). */
+static PetscErrorCode Hessian(FNEquilibrium eq, Mat *H)
+{
+  PetscFunctionBeginUser;
+  if (eq->dist)
+    PetscCall(FNDistributedPCHessian(eq->dist, eq->x, H));
+  else
+    PetscCall(FNEnergyHessian(eq->energy, eq->x, H));
+  PetscFunctionReturn(0);
+}
+
 /* The exact Hessian (shifted while the line search's Levenberg-Marquardt
    mu is on, -snes_linesearch_shift: after a cut step), and its
    element-wise convex part as the matrix the preconditioner is built from:
@@ -101,7 +113,7 @@ static PetscErrorCode FormHessian(SNES snes, Vec u, Mat J, Mat P, void *ctx)
 
   PetscFunctionBeginUser;
   PetscCall(FNEquilibriumScatter(eq, u));
-  PetscCall(FNEnergyHessian(eq->energy, eq->x, &H));
+  PetscCall(Hessian(eq, &H));
   {
     SNESLineSearch ls;
     PetscCall(SNESGetLineSearch(eq->snes, &ls));
@@ -321,6 +333,10 @@ PetscErrorCode FNEquilibriumCreate(FNEnergy energy, PetscReal *x, PetscBool brea
     eq->chol = NULL;
     PetscCall(FNDistributedPCCreate(energy, x, energy->net->comm, pc, &eq->dist));
     PetscCall(FNDistributedPCGetInner(eq->dist, &built));
+    /* Newton's, the line search's and the check's products with the
+       Hessian are the distributed matrix's. */
+    PetscCall(Hessian(eq, &H));
+    PetscCall(SNESSetJacobian(eq->snes, H, NULL, NULL, NULL));
   } else if (strcmp(type, PCSHELL)) {
     PetscCheck(strcmp(type, PCBDDC), PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG,
                "-pc_type bddc: BDDC splits the network over the ranks of mpirun -n N (N > 1), this run has one; on one rank leave -pc_type out (the CHOLMOD factor) or use -options_file petsc-options/solver-iterative.opts");
@@ -501,7 +517,7 @@ static PetscErrorCode LowestCurvature(FNEquilibrium eq, PetscReal *lambda)
 
   PetscFunctionBeginUser;
   PetscCall(FNEquilibriumScatter(eq, eq->u));
-  PetscCall(FNEnergyHessian(eq->energy, eq->x, &H));
+  PetscCall(Hessian(eq, &H));
   PetscCall(FNStabilityLowest(eq->stability, H, lambda, eq->v, &its));
   PetscCall(PetscInfo(eq->snes, "lowest curvature %g N/m (%" PetscInt_FMT " eigensolver iterations)\n", (double)*lambda, its));
   PetscFunctionReturn(0);

@@ -157,12 +157,17 @@ static PetscErrorCode LowestDense(Mat H, PetscReal *lambda, Vec v)
   PetscReal   *w, abstol = 0, unused = 0;
   PetscBLASInt n, one = 1, found, lwork, *iwork, *fail, info;
   PetscInt     size;
+  PetscBool    shell;
 
   PetscFunctionBeginUser;
   PetscCall(MatGetSize(H, &size, NULL));
   PetscCall(PetscBLASIntCast(size, &n));
   lwork = 8 * n;
-  PetscCall(MatConvert(H, MATSEQDENSE, MAT_INITIAL_MATRIX, &D));
+  PetscCall(PetscObjectTypeCompare((PetscObject)H, MATSHELL, &shell));
+  if (shell) /* a network over ranks: the operator of the distributed Hessian */
+    PetscCall(MatComputeOperator(H, MATSEQDENSE, &D));
+  else
+    PetscCall(MatConvert(H, MATSEQDENSE, MAT_INITIAL_MATRIX, &D));
   PetscCall(MatDenseGetArray(D, &a));
   PetscCall(PetscMalloc5(n, &w, n, &z, lwork, &work, 5 * n, &iwork, n, &fail));
   PetscCallBLAS("LAPACKsyevx", LAPACKsyevx_("V", "I", "L", &n, a, &n, &unused, &unused, &one, &one, &abstol, &found, w, z, &n, work, &lwork, iwork, fail, &info));

@@ -3,8 +3,10 @@
 # end, on a 40-fibril network of 1320 unknowns: without breaking, solved to
 # -ramp_rtol 1e-10, the curve is the one-rank curve to 1e-8 at every strain
 # and the lowest curvatures agree to 1e-5; with breaking (every state to
-# -ramp_rtol 1e-10, breaks located to 1e-6), the same elements break in the
-# same avalanches and sigma_c agrees to 1e-6; the files are written once (by
+# -ramp_rtol 1e-10, breaks located to 1e-8, finer than the sigma_c compared:
+# located to 1e-6, a link whose strain sits at its threshold within that
+# band breaks one locating step apart on 1 and 2 ranks), the same elements
+# break in the same avalanches and sigma_c agrees to 1e-6; the files are written once (by
 # the first rank), options.txt records the ranks, a second 2-rank run gives
 # the same files byte for byte, and a 2-rank run killed after 15 rows and
 # resumed on 2 ranks gives the uninterrupted run's files (resumed on 1, it
@@ -33,7 +35,7 @@ trap '[ -n "$pid" ] && kill -9 $pid 2> /dev/null; pkill -9 -f "$tmp/" 2> /dev/nu
 mpi() { timeout 600 env OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun -n 2 --oversubscribe "$@"; }
 net="-fibrils 40 -nodes_per_fibril 11 -box 1.2,2.4,1.2 -grip_width 0.3"
 smooth="$net -strain_max 0.04 -ramp_rtol 1e-10"
-breaking="$net -strain_max 0.4 -strain_step 0.04 -break_link_strain 0.1 -break_disorder uniform -failure_stress_fraction 0.7 -ramp_rtol 1e-10 -break_resolve_rtol 0 -break_locate_rtol 1e-6"
+breaking="$net -strain_max 0.4 -strain_step 0.04 -break_link_strain 0.1 -break_disorder uniform -failure_stress_fraction 0.7 -ramp_rtol 1e-10 -break_resolve_rtol 0 -break_locate_rtol 1e-8"
 
 # shellcheck disable=SC2086
 "$bin" ramp $smooth -out "$tmp/one" > "$tmp/one.log" 2>&1
