@@ -66,8 +66,8 @@ PetscErrorCode FNEnergyConvexHessian(FNEnergy energy, const PetscReal *x, Mat *P
 PetscErrorCode FNEnergyConvexHessianAsIs(FNEnergy energy, const PetscReal *x, Mat *P);
 /* The Hessian (convex false) or its convex part of some elements only: per
    term t the n_subset[t] elements subset[t], at x and as the elements are
-   (not refreshed), into M, a SeqAIJ with the pattern of the energy's own
-   (or the energy's own); the pattern must be current
+   (not refreshed), into M, the energy's own matrix or a SeqAIJ with its
+   pattern (MatDuplicate()); the pattern must be current
    (FNEnergyHessianPattern()). The ranks that share a network each
    assemble their own elements this way (solve/distributed.c). */
 PetscErrorCode FNEnergyHessianOfElements(FNEnergy energy, const PetscReal *x, PetscBool convex, PetscInt *const subset[], const PetscInt n_subset[], Mat M);

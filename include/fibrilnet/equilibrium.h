@@ -87,8 +87,8 @@ PetscErrorCode FNDistributedPCAssembleRows(FNDistributedPC dist, const PetscReal
 /* The exact Hessian at x over the ranks (the elements refreshed at x
    first): each rank assembles its nodes' rows as above into the energy's
    serial Hessian and copies them into a MATMPIAIJ; *H is a serial operator,
-   the same on every rank, whose products, diagonal and shift are that
-   matrix's (the result whole on every rank). Collective. */
+   the same on every rank, whose products, diagonal, norm and shift are
+   that matrix's (the result whole on every rank). Collective. */
 PetscErrorCode FNDistributedPCHessian(FNDistributedPC dist, const PetscReal *x, Mat *H);
 
 /* Local relaxation (nonlinear elimination): the energy minimised over a
