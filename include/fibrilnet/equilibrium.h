@@ -90,6 +90,15 @@ PetscErrorCode FNDistributedPCAssembleRows(FNDistributedPC dist, const PetscReal
    the same on every rank, whose products, diagonal, norm and shift are
    that matrix's (the result whole on every rank). Collective. */
 PetscErrorCode FNDistributedPCHessian(FNDistributedPC dist, const PetscReal *x, Mat *H);
+/* That Hessian itself, the MATMPIAIJ of the last FNDistributedPCHessian()
+   (laid out again when the pattern grows: ask after each), for solvers that
+   work on the ranks' shares. */
+PetscErrorCode FNDistributedPCGetHessian(FNDistributedPC dist, Mat *H);
+/* A serial vector (every rank's the same) to this rank's share of a
+   distributed one in that matrix's layout, and a distributed vector back
+   whole into a serial one on every rank, in the serial order. */
+PetscErrorCode FNDistributedPCToShare(FNDistributedPC dist, Vec serial, Vec share);
+PetscErrorCode FNDistributedPCFromAll(FNDistributedPC dist, Vec share, Vec serial);
 
 /* Local relaxation (nonlinear elimination): the energy minimised over a
    region of free nodes while every other node is held. */
@@ -156,9 +165,11 @@ PetscErrorCode FNLineSearchGetStats(SNESLineSearch ls, PetscInt *tried, PetscInt
    over free nodes, by LOBPCG preconditioned with a CHOLMOD factor or, when
    chol is NULL, by generalized Davidson with the Newton solve's PETSc
    preconditioner (either may be NULL: none), each call starting from the
-   previous call's eigenvector. */
+   previous call's eigenvector. On a network over ranks (dist, else NULL)
+   the eigensolver works on the ranks' shares: the distributed Hessian, its
+   parallel preconditioner. */
 typedef struct _p_FNStability *FNStability;
-PetscErrorCode                 FNStabilityCreate(FNCholmod chol, PC newton_pc, FNStability *stability);
+PetscErrorCode                 FNStabilityCreate(FNCholmod chol, PC newton_pc, FNDistributedPC dist, FNStability *stability);
 PetscErrorCode                 FNStabilityDestroy(FNStability *stability);
 /* *lambda (N/m, per unit displacement) and its eigenvector v (may be NULL). */
 PetscErrorCode FNStabilityLowest(FNStability stability, Mat H, PetscReal *lambda, Vec v, PetscInt *its);

@@ -40,13 +40,14 @@ struct _p_FNDistributedPC {
   Mat              serial;       /* the serial matrix the layout below was made for */
   PetscObjectState serial_state; /* and its nonzero state then */
   PetscInt        *column;       /* per value of the owned serial rows: its distributed column */
+  PetscInt        *slot;         /* and its place in P's arrays (Slots()), NULL until P's first copy */
   Mat              P;            /* MATMPIAIJ, or MATIS with BDDC */
   /* The exact Hessian's owned rows over the ranks (H), laid out for the
      serial matrix H_serial's nonzero state H_state (H_column as column
      above), and the serial operator of its products. */
   Mat              H, H_serial, product;
   PetscObjectState H_state;
-  PetscInt        *H_column;
+  PetscInt        *H_column, *H_slot;
   /* BDDC's subassembly (subassembled): the positions the caller assembles
      the convex part at, which the ranks' own elements are assembled at too;
      per term the elements this rank owns; the free nodes they touch with the
@@ -134,7 +135,7 @@ static inline PetscBool Owns(FNDistributedPC d, PetscInt node)
    in blocks of 3 (a node's unknowns), as the serial matrix has them: GAMG
    aggregates nodes, not single unknowns, and takes the three translations
    as its near-null space. */
-static PetscErrorCode Layout(FNDistributedPC d, Mat S, PetscInt **column, Mat *M)
+static PetscErrorCode Layout(FNDistributedPC d, Mat S, PetscInt **column, PetscInt **slot, Mat *M)
 {
   const PetscInt *ia, *ja;
   PetscInt        n, *d_nnz, *o_nnz, values = 0, N = 3 * d->n_free;
@@ -145,6 +146,7 @@ static PetscErrorCode Layout(FNDistributedPC d, Mat S, PetscInt **column, Mat *M
   PetscCheck(done && n == N, PETSC_COMM_SELF, PETSC_ERR_PLIB, "The Hessian's rows are not readable");
   for (PetscInt l = 0; l < d->n_owned; l++) values += ia[3 * d->owned[l] + 3] - ia[3 * d->owned[l]];
   PetscCall(PetscFree(*column));
+  PetscCall(PetscFree(*slot));
   PetscCall(PetscMalloc1(values, column));
   PetscCall(PetscCalloc2(3 * d->n_owned, &d_nnz, 3 * d->n_owned, &o_nnz));
   for (PetscInt l = 0, v = 0; l < d->n_owned; l++)
@@ -211,9 +213,7 @@ PetscErrorCode FNDistributedPCAssembleRows(FNDistributedPC d, const PetscReal *x
   PetscFunctionReturn(0);
 }
 
-/* The owned entries of a serial vector (every rank's the same) into this
-   rank's share of a distributed one. */
-static PetscErrorCode ToShare(FNDistributedPC d, Vec serial, Vec share)
+PetscErrorCode FNDistributedPCToShare(FNDistributedPC d, Vec serial, Vec share)
 {
   const PetscScalar *in;
   PetscScalar       *out;
@@ -228,9 +228,7 @@ static PetscErrorCode ToShare(FNDistributedPC d, Vec serial, Vec share)
   PetscFunctionReturn(0);
 }
 
-/* A distributed vector (in d->x's layout) gathered whole into a serial one
-   on every rank, in the serial order. */
-static PetscErrorCode FromAll(FNDistributedPC d, Vec share, Vec serial)
+PetscErrorCode FNDistributedPCFromAll(FNDistributedPC d, Vec share, Vec serial)
 {
   const PetscScalar *all;
   PetscScalar       *out;
@@ -258,16 +256,75 @@ static PetscErrorCode Shift(FNDistributedPC d, Mat S, PetscReal *shift)
   PetscFunctionBeginUser;
   PetscCall(MatCreateVecs(S, &diagonal, NULL));
   PetscCall(MatGetDiagonal(S, diagonal));
-  PetscCall(ToShare(d, diagonal, d->x));
-  PetscCall(FromAll(d, d->x, diagonal));
+  PetscCall(FNDistributedPCToShare(d, diagonal, d->x));
+  PetscCall(FNDistributedPCFromAll(d, d->x, diagonal));
   PetscCall(VecSum(diagonal, shift));
   PetscCall(VecDestroy(&diagonal));
   *shift *= d->shift_min / PetscMax(3 * d->n_free, 1);
   PetscFunctionReturn(0);
 }
 
-/* The owned rows of S into M, laid out for S's pattern (column). */
-static PetscErrorCode Copy(FNDistributedPC d, Mat S, const PetscInt *column, Mat M)
+/* Where each value of the owned serial rows lives in M, once M holds their
+   pattern (after a first copy): an offset into its diagonal block's values
+   (>= 0) or -1 - the offset into its off-diagonal block's. */
+static PetscErrorCode Slots(FNDistributedPC d, Mat S, const PetscInt *column, Mat M, PetscInt **slot)
+{
+  const PetscInt *ia, *ja, *ia_d, *ja_d, *ia_o, *ja_o, *garray;
+  PetscInt        n, n_d, n_o, values = 0, first_column, last_column;
+  PetscBool       done, done_d, done_o;
+  Mat             Md, Mo;
+
+  PetscFunctionBeginUser;
+  PetscCall(MatGetRowIJ(S, 0, PETSC_FALSE, PETSC_FALSE, &n, &ia, &ja, &done));
+  PetscCall(MatMPIAIJGetSeqAIJ(M, &Md, &Mo, &garray));
+  PetscCall(MatGetOwnershipRangeColumn(M, &first_column, &last_column));
+  PetscCall(MatGetRowIJ(Md, 0, PETSC_FALSE, PETSC_FALSE, &n_d, &ia_d, &ja_d, &done_d));
+  PetscCall(MatGetRowIJ(Mo, 0, PETSC_FALSE, PETSC_FALSE, &n_o, &ia_o, &ja_o, &done_o));
+  PetscCheck(done && done_d && done_o, PETSC_COMM_SELF, PETSC_ERR_PLIB, "The Hessian's rows are not readable");
+  for (PetscInt l = 0; l < d->n_owned; l++) values += ia[3 * d->owned[l] + 3] - ia[3 * d->owned[l]];
+  PetscCall(PetscMalloc1(values, slot));
+  for (PetscInt l = 0, v = 0; l < d->n_owned; l++)
+    for (PetscInt k = 0; k < 3; k++) {
+      const PetscInt row = 3 * d->owned[l] + k, r = 3 * l + k;
+      for (PetscInt e = ia[row]; e < ia[row + 1]; e++, v++) {
+        const PetscInt c = column[v];
+        PetscInt       lo, hi;
+        /* Both blocks' rows are sorted (the off-diagonal one's by garray,
+           itself ascending): a bisection finds the column. */
+        if (c >= first_column && c < last_column) {
+          for (lo = ia_d[r], hi = ia_d[r + 1]; hi - lo > 1;) {
+            const PetscInt mid = (lo + hi) / 2;
+            if (ja_d[mid] > c - first_column)
+              hi = mid;
+            else
+              lo = mid;
+          }
+          PetscCheck(lo < ia_d[r + 1] && ja_d[lo] == c - first_column, PETSC_COMM_SELF, PETSC_ERR_PLIB, "Column %" PetscInt_FMT " missing from the distributed matrix's row", c);
+          (*slot)[v] = lo;
+        } else {
+          for (lo = ia_o[r], hi = ia_o[r + 1]; hi - lo > 1;) {
+            const PetscInt mid = (lo + hi) / 2;
+            if (garray[ja_o[mid]] > c)
+              hi = mid;
+            else
+              lo = mid;
+          }
+          PetscCheck(lo < ia_o[r + 1] && garray[ja_o[lo]] == c, PETSC_COMM_SELF, PETSC_ERR_PLIB, "Column %" PetscInt_FMT " missing from the distributed matrix's row", c);
+          (*slot)[v] = -1 - lo;
+        }
+      }
+    }
+  PetscCall(MatRestoreRowIJ(Mo, 0, PETSC_FALSE, PETSC_FALSE, &n_o, &ia_o, &ja_o, &done_o));
+  PetscCall(MatRestoreRowIJ(Md, 0, PETSC_FALSE, PETSC_FALSE, &n_d, &ia_d, &ja_d, &done_d));
+  PetscCall(MatRestoreRowIJ(S, 0, PETSC_FALSE, PETSC_FALSE, &n, &ia, &ja, &done));
+  PetscFunctionReturn(0);
+}
+
+/* The owned rows of S into M, laid out for S's pattern (column): the first
+   time by MatSetValues(), which gives M that pattern, then straight into
+   its arrays at the places Slots() found (a third of the Hessian's copy
+   went to MatSetValues() row by row). */
+static PetscErrorCode Copy(FNDistributedPC d, Mat S, const PetscInt *column, PetscInt **slot, Mat M)
 {
   const PetscInt    *ia, *ja;
   const PetscScalar *a;
@@ -277,16 +334,42 @@ static PetscErrorCode Copy(FNDistributedPC d, Mat S, const PetscInt *column, Mat
   PetscFunctionBeginUser;
   PetscCall(MatGetRowIJ(S, 0, PETSC_FALSE, PETSC_FALSE, &n, &ia, &ja, &done));
   PetscCall(MatSeqAIJGetArrayRead(S, &a));
-  for (PetscInt l = 0, v = 0; l < d->n_owned; l++)
-    for (PetscInt k = 0; k < 3; k++) {
-      const PetscInt row = 3 * d->owned[l] + k, global = 3 * (d->first + l) + k, length = ia[row + 1] - ia[row];
-      PetscCall(MatSetValues(M, 1, &global, length, column + v, a + ia[row], INSERT_VALUES));
-      v += length;
-    }
+  if (!*slot) {
+    for (PetscInt l = 0, v = 0; l < d->n_owned; l++)
+      for (PetscInt k = 0; k < 3; k++) {
+        const PetscInt row = 3 * d->owned[l] + k, global = 3 * (d->first + l) + k, length = ia[row + 1] - ia[row];
+        PetscCall(MatSetValues(M, 1, &global, length, column + v, a + ia[row], INSERT_VALUES));
+        v += length;
+      }
+    PetscCall(MatAssemblyBegin(M, MAT_FINAL_ASSEMBLY));
+    PetscCall(MatAssemblyEnd(M, MAT_FINAL_ASSEMBLY));
+    PetscCall(Slots(d, S, column, M, slot));
+  } else {
+    Mat          Md, Mo;
+    PetscScalar *a_d, *a_o;
+    PetscCall(MatMPIAIJGetSeqAIJ(M, &Md, &Mo, NULL));
+    PetscCall(MatSeqAIJGetArrayWrite(Md, &a_d));
+    PetscCall(MatSeqAIJGetArrayWrite(Mo, &a_o));
+    for (PetscInt l = 0, v = 0; l < d->n_owned; l++)
+      for (PetscInt k = 0; k < 3; k++) {
+        const PetscInt row = 3 * d->owned[l] + k;
+        for (PetscInt e = ia[row]; e < ia[row + 1]; e++, v++) {
+          const PetscInt at = (*slot)[v];
+          if (at >= 0)
+            a_d[at] = a[e];
+          else
+            a_o[-1 - at] = a[e];
+        }
+      }
+    PetscCall(MatSeqAIJRestoreArrayWrite(Mo, &a_o));
+    PetscCall(MatSeqAIJRestoreArrayWrite(Md, &a_d));
+    /* No entries to move: marks the new values (a preconditioner of M is
+       set up again). */
+    PetscCall(MatAssemblyBegin(M, MAT_FINAL_ASSEMBLY));
+    PetscCall(MatAssemblyEnd(M, MAT_FINAL_ASSEMBLY));
+  }
   PetscCall(MatSeqAIJRestoreArrayRead(S, &a));
   PetscCall(MatRestoreRowIJ(S, 0, PETSC_FALSE, PETSC_FALSE, &n, &ia, &ja, &done));
-  PetscCall(MatAssemblyBegin(M, MAT_FINAL_ASSEMBLY));
-  PetscCall(MatAssemblyEnd(M, MAT_FINAL_ASSEMBLY));
   PetscFunctionReturn(0);
 }
 
@@ -439,11 +522,11 @@ static PetscErrorCode SetUp(PC pc)
     PetscCall(Subassemble(d, S, pattern_changed, shift));
   else {
     if (pattern_changed || !d->P) {
-      PetscCall(Layout(d, S, &d->column, &d->P));
+      PetscCall(Layout(d, S, &d->column, &d->slot, &d->P));
       PetscCall(MatSetOption(d->P, MAT_SPD, PETSC_TRUE)); /* P + a positive shift: definite */
       PetscCall(PCSetOperators(d->inner, d->P, d->P));
     }
-    PetscCall(Copy(d, S, d->column, d->P));
+    PetscCall(Copy(d, S, d->column, &d->slot, d->P));
     PetscCall(MatShift(d->P, shift));
   }
   PetscCall(PetscLogEventEnd(event_copy, 0, 0, 0, 0));
@@ -465,9 +548,9 @@ static PetscErrorCode Apply(PC pc, Vec b, Vec x)
 
   PetscFunctionBeginUser;
   PetscCall(PCShellGetContext(pc, &d));
-  PetscCall(ToShare(d, b, d->b));
+  PetscCall(FNDistributedPCToShare(d, b, d->b));
   PetscCall(PCApply(d->inner, d->b, d->x));
-  PetscCall(FromAll(d, d->x, x));
+  PetscCall(FNDistributedPCFromAll(d, d->x, x));
   PetscFunctionReturn(0);
 }
 
@@ -479,9 +562,9 @@ static PetscErrorCode HessianMult(Mat A, Vec v, Vec y)
 
   PetscFunctionBeginUser;
   PetscCall(MatShellGetContext(A, &d));
-  PetscCall(ToShare(d, v, d->b));
+  PetscCall(FNDistributedPCToShare(d, v, d->b));
   PetscCall(MatMult(d->H, d->b, d->x));
-  PetscCall(FromAll(d, d->x, y));
+  PetscCall(FNDistributedPCFromAll(d, d->x, y));
   PetscFunctionReturn(0);
 }
 
@@ -492,7 +575,7 @@ static PetscErrorCode HessianDiagonal(Mat A, Vec y)
   PetscFunctionBeginUser;
   PetscCall(MatShellGetContext(A, &d));
   PetscCall(MatGetDiagonal(d->H, d->x));
-  PetscCall(FromAll(d, d->x, y));
+  PetscCall(FNDistributedPCFromAll(d, d->x, y));
   PetscFunctionReturn(0);
 }
 
@@ -532,12 +615,12 @@ PetscErrorCode FNDistributedPCHessian(FNDistributedPC d, const PetscReal *x, Mat
   PetscCall(PetscLogEventBegin(event_copy, 0, 0, 0, 0));
   PetscCall(MatGetNonzeroState(e->H, &state));
   if (!d->H || e->H != d->H_serial || state != d->H_state) {
-    PetscCall(Layout(d, e->H, &d->H_column, &d->H));
+    PetscCall(Layout(d, e->H, &d->H_column, &d->H_slot, &d->H));
     PetscCall(MatSetOption(d->H, MAT_SYMMETRIC, PETSC_TRUE));
     d->H_serial = e->H;
     d->H_state  = state;
   }
-  PetscCall(Copy(d, e->H, d->H_column, d->H));
+  PetscCall(Copy(d, e->H, d->H_column, &d->H_slot, d->H));
   PetscCall(PetscLogEventEnd(event_copy, 0, 0, 0, 0));
   if (!d->product) {
     PetscCall(MatCreateShell(PETSC_COMM_SELF, N, N, N, N, d, &d->product));
@@ -566,9 +649,11 @@ static PetscErrorCode Destroy(PC pc)
   PetscCall(VecScatterDestroy(&d->to_all));
   PetscCall(PetscFree2(d->position, d->owned));
   PetscCall(PetscFree(d->column));
+  PetscCall(PetscFree(d->slot));
   PetscCall(MatDestroy(&d->H));
   PetscCall(MatDestroy(&d->product));
   PetscCall(PetscFree(d->H_column));
+  PetscCall(PetscFree(d->H_slot));
   for (PetscInt t = 0; t < FN_MAX_TERMS; t++) {
     PetscCall(PetscFree(d->element[t]));
     PetscCall(PetscFree(d->touching[t]));
@@ -624,5 +709,13 @@ PetscErrorCode FNDistributedPCGetInner(FNDistributedPC dist, PC *inner)
 {
   PetscFunctionBeginUser;
   *inner = dist->inner;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FNDistributedPCGetHessian(FNDistributedPC dist, Mat *H)
+{
+  PetscFunctionBeginUser;
+  PetscCheck(dist->H, PETSC_COMM_SELF, PETSC_ERR_ORDER, "The Hessian over the ranks has not been assembled yet");
+  *H = dist->H;
   PetscFunctionReturn(0);
 }

@@ -364,7 +364,7 @@ PetscErrorCode FNEquilibriumCreate(FNEnergy energy, PetscReal *x, PetscBool brea
   PetscCall(FNRelaxCreate(energy, x, &eq->relax));
   PetscCall(SNESGetLineSearch(eq->snes, &ls));
   PetscCall(FNLineSearchSetEnergy(ls, energy, x, eq->relax, eq->chol, box_size));
-  if (eq->max_escapes >= 0) PetscCall(FNStabilityCreate(eq->chol, pc, &eq->stability));
+  if (eq->max_escapes >= 0) PetscCall(FNStabilityCreate(eq->chol, pc, eq->dist, &eq->stability));
   *eq_out = eq;
   PetscFunctionReturn(0);
 }

@@ -13,15 +13,17 @@
 static PetscLogEvent event_stability = -1;
 
 struct _p_FNStability {
-  EPS       eps;
-  FNCholmod chol;      /* the preconditioner, or NULL: */
-  PC        newton_pc; /* the Newton solve's, or NULL (none) */
-  Vec       guess;
-  PetscBool have_guess;
-  PetscInt  seed;      /* of the eigensolver's random start, drawn anew for each solve */
-  PetscReal ritz;      /* the eigensolver's last approximation of the lowest eigenvalue */
-  PetscInt  dense_max; /* up to this many unknowns, LAPACK's dense solver instead */
-  PetscBool warned;    /* that a check did not converge (said once per run) */
+  EPS             eps;
+  FNCholmod       chol;      /* the preconditioner, or NULL: */
+  PC              newton_pc; /* the Newton solve's, or NULL (none) */
+  FNDistributedPC dist;      /* a network over ranks: the eigensolver on their shares; else NULL */
+  Vec             share;     /* then the start and the eigenvector in the distributed layout */
+  Vec             guess;     /* the last eigenvector (serial, whole on every rank) */
+  PetscBool       have_guess;
+  PetscInt        seed;      /* of the eigensolver's random start, drawn anew for each solve */
+  PetscReal       ritz;      /* the eigensolver's last approximation of the lowest eigenvalue */
+  PetscInt        dense_max; /* up to this many unknowns, LAPACK's dense solver instead */
+  PetscBool       warned;    /* that a check did not converge (said once per run) */
 };
 
 /* Keeps the eigensolver's current approximation: where it does not
@@ -47,6 +49,18 @@ static PetscErrorCode ApplyNewtonPC(PC pc, Vec b, Vec x)
   PetscFunctionReturn(0);
 }
 
+static PetscErrorCode ApplyOverRanks(PC pc, Vec b, Vec x)
+{
+  FNDistributedPC dist;
+  PC              inner;
+
+  PetscFunctionBeginUser;
+  PetscCall(PCShellGetContext(pc, &dist));
+  PetscCall(FNDistributedPCGetInner(dist, &inner)); /* BDDC's is made again as the elements' nodes change */
+  PetscCall(PCApply(inner, b, x));
+  PetscFunctionReturn(0);
+}
+
 static PetscErrorCode ApplyFactor(PC pc, Vec b, Vec x)
 {
   FNCholmod chol;
@@ -63,7 +77,7 @@ static PetscErrorCode ApplyFactor(PC pc, Vec b, Vec x)
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode FNStabilityCreate(FNCholmod chol, PC newton_pc, FNStability *stability_out)
+PetscErrorCode FNStabilityCreate(FNCholmod chol, PC newton_pc, FNDistributedPC dist, FNStability *stability_out)
 {
   FNStability s;
   ST          st;
@@ -82,12 +96,20 @@ PetscErrorCode FNStabilityCreate(FNCholmod chol, PC newton_pc, FNStability *stab
   PetscCall(PetscNew(&s));
   s->chol      = chol;
   s->newton_pc = chol ? NULL : newton_pc;
+  s->dist      = dist;
   s->seed      = 1;
   PetscCall(PetscOptionsGetInt(NULL, NULL, "-seed", &s->seed, NULL));
   s->dense_max = 600;
   PetscCall(PetscOptionsGetInt(NULL, NULL, "-stability_dense_max", &s->dense_max, NULL));
   PetscCheck(s->dense_max >= 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-stability_dense_max %" PetscInt_FMT ": expected a number of unknowns >= 0", s->dense_max);
-  PetscCall(EPSCreate(PETSC_COMM_SELF, &s->eps));
+  if (dist) {
+    PC       inner;
+    MPI_Comm comm;
+    PetscCall(FNDistributedPCGetInner(dist, &inner));
+    PetscCall(PetscObjectGetComm((PetscObject)inner, &comm));
+    PetscCall(EPSCreate(comm, &s->eps));
+  } else
+    PetscCall(EPSCreate(PETSC_COMM_SELF, &s->eps));
   PetscCall(EPSSetOptionsPrefix(s->eps, "stability_"));
   PetscCall(EPSSetProblemType(s->eps, EPS_HEP));
   /* With a PETSc preconditioner (GAMG, an approximation of the convex
@@ -115,7 +137,12 @@ PetscErrorCode FNStabilityCreate(FNCholmod chol, PC newton_pc, FNStability *stab
   PetscCall(STGetKSP(st, &ksp));
   PetscCall(KSPSetType(ksp, KSPPREONLY));
   PetscCall(KSPGetPC(ksp, &pc));
-  if (chol) {
+  if (dist) {
+    PetscCall(PCSetType(pc, PCSHELL));
+    PetscCall(PCShellSetName(pc, "the Newton solve's preconditioner over the ranks"));
+    PetscCall(PCShellSetContext(pc, dist));
+    PetscCall(PCShellSetApply(pc, ApplyOverRanks));
+  } else if (chol) {
     PetscCall(PCSetType(pc, PCSHELL));
     PetscCall(PCShellSetName(pc, "the Newton solve's CHOLMOD factor"));
     PetscCall(PCShellSetContext(pc, chol));
@@ -140,6 +167,7 @@ PetscErrorCode FNStabilityDestroy(FNStability *s)
   PetscFunctionBeginUser;
   if (!*s) PetscFunctionReturn(0);
   PetscCall(EPSDestroy(&(*s)->eps));
+  PetscCall(VecDestroy(&(*s)->share));
   PetscCall(VecDestroy(&(*s)->guess));
   PetscCall(PetscFree(*s));
   PetscFunctionReturn(0);
@@ -239,8 +267,35 @@ PetscErrorCode FNStabilityLowest(FNStability s, Mat H, PetscReal *lambda, Vec v,
   }
   if (!s->guess) PetscCall(MatCreateVecs(H, &s->guess, NULL));
   s->ritz = 0;
-  PetscCall(EPSSetOperators(s->eps, H, NULL));
-  if (s->have_guess) PetscCall(EPSSetInitialSpace(s->eps, 1, &s->guess));
+  if (s->dist) {
+    Mat H_ranks;
+    PetscCall(FNDistributedPCGetHessian(s->dist, &H_ranks));
+    if (!s->share) PetscCall(MatCreateVecs(H_ranks, &s->share, NULL));
+    /* The preconditioner as the Newton solve has it, set up if no solve
+       has yet (it is then applied directly). */
+    PetscCall(PCSetUp(s->newton_pc));
+    PetscCall(EPSSetOperators(s->eps, H_ranks, NULL));
+    if (s->have_guess)
+      PetscCall(FNDistributedPCToShare(s->dist, s->guess, s->share));
+    else {
+      /* A random start drawn whole (every rank alike), so that it is the
+         same vector on any number of ranks. */
+      PetscRandom rng;
+      Vec         start;
+      PetscCall(PetscRandomCreate(PETSC_COMM_SELF, &rng));
+      PetscCall(PetscRandomSetSeed(rng, (unsigned long)s->seed + 3000017UL));
+      PetscCall(PetscRandomSeed(rng));
+      PetscCall(VecDuplicate(s->guess, &start));
+      PetscCall(VecSetRandom(start, rng));
+      PetscCall(FNDistributedPCToShare(s->dist, start, s->share));
+      PetscCall(VecDestroy(&start));
+      PetscCall(PetscRandomDestroy(&rng));
+    }
+    PetscCall(EPSSetInitialSpace(s->eps, 1, &s->share));
+  } else {
+    PetscCall(EPSSetOperators(s->eps, H, NULL));
+    if (s->have_guess) PetscCall(EPSSetInitialSpace(s->eps, 1, &s->guess));
+  }
   PetscCall(TrySolve(s, &ok));
   if (!ok) {
     /* Again from a random start. */
@@ -251,7 +306,11 @@ PetscErrorCode FNStabilityLowest(FNStability s, Mat H, PetscReal *lambda, Vec v,
   PetscCall(EPSGetIterationNumber(s->eps, its));
   PetscCall(EPSGetConverged(s->eps, &nconv));
   if (nconv > 0) {
-    PetscCall(EPSGetEigenpair(s->eps, 0, lambda, &ki, s->guess, NULL));
+    if (s->dist) {
+      PetscCall(EPSGetEigenpair(s->eps, 0, lambda, &ki, s->share, NULL));
+      PetscCall(FNDistributedPCFromAll(s->dist, s->share, s->guess));
+    } else
+      PetscCall(EPSGetEigenpair(s->eps, 0, lambda, &ki, s->guess, NULL));
     s->have_guess = PETSC_TRUE;
   } else {
     /* Not converged (a preconditioner much weaker than the factor): the
