@@ -1,7 +1,7 @@
 /* The lowest curvature of the energy at an equilibrium: the smallest
    eigenvalue of the Hessian over the free nodes, by a SLEPc eigensolver
    preconditioned with the preconditioner the Newton solve already has:
-   LOBPCG with its CHOLMOD factor, generalized Davidson with the PETSc
+   LOBPCG with its CHOLMOD factor, Jacobi-Davidson with the PETSc
    preconditioner -pc_type chose (GAMG). A negative one says the
    equilibrium is a saddle, and its eigenvector is the direction to leave
    it along. */
@@ -116,10 +116,12 @@ PetscErrorCode FNStabilityCreate(FNCholmod chol, PC newton_pc, FNDistributedPC d
      part's inverse) LOBPCG on one vector did not converge in 300
      iterations at 1500 fibrils, on three it took 212 and 66 (each three
      preconditioner applications) and at 12 000 fibrils ran out of its 300;
-     generalized Davidson, one application per iteration in a growing
-     subspace, took 300 and 75 at 1500 fibrils, 0.65 of LOBPCG's time. With
-     the factor LOBPCG on one vector is the cheaper (bench/RESULTS.md). */
-  PetscCall(EPSSetType(s->eps, s->newton_pc ? EPSGD : EPSLOBPCG));
+     generalized Davidson, one application per iteration, took 300 and 75
+     at 1500 fibrils; Jacobi-Davidson, its correction solved by 10
+     preconditioned CG iterations, 32 and 8, in half GD's time (5 CG: 59
+     and 16; 20: 17 and 6, neither faster). With the factor LOBPCG on one
+     vector is the cheaper (bench/RESULTS.md). */
+  PetscCall(EPSSetType(s->eps, s->newton_pc ? EPSJD : EPSLOBPCG));
   PetscCall(EPSLOBPCGSetBlockSize(s->eps, 1));
   PetscCall(EPSSetWhichEigenpairs(s->eps, EPS_SMALLEST_REAL));
   PetscCall(EPSSetDimensions(s->eps, 1, PETSC_DEFAULT, PETSC_DEFAULT));
@@ -135,7 +137,13 @@ PetscErrorCode FNStabilityCreate(FNCholmod chol, PC newton_pc, FNDistributedPC d
   PetscCall(EPSGetST(s->eps, &st));
   PetscCall(STSetType(st, STPRECOND));
   PetscCall(STGetKSP(st, &ksp));
-  PetscCall(KSPSetType(ksp, KSPPREONLY));
+  if (s->newton_pc) {
+    /* Near convergence JD's correction operator is positive on the
+       complement of its Ritz vector: CG for it. */
+    PetscCall(KSPSetType(ksp, KSPCG));
+    PetscCall(KSPSetTolerances(ksp, PETSC_DEFAULT, PETSC_DEFAULT, PETSC_DEFAULT, 10));
+  } else
+    PetscCall(KSPSetType(ksp, KSPPREONLY));
   PetscCall(KSPGetPC(ksp, &pc));
   if (dist) {
     PetscCall(PCSetType(pc, PCSHELL));
@@ -217,13 +225,14 @@ static PetscErrorCode LowestDense(Mat H, PetscReal *lambda, Vec v)
    chosen another). */
 static const char *MethodName(FNStability s)
 {
-  PetscBool lobpcg = PETSC_FALSE, gd = PETSC_FALSE;
+  PetscBool lobpcg = PETSC_FALSE, gd = PETSC_FALSE, jd = PETSC_FALSE;
   EPSType   type = NULL;
 
   (void)EPSGetType(s->eps, &type);
   (void)PetscObjectTypeCompare((PetscObject)s->eps, EPSLOBPCG, &lobpcg);
   (void)PetscObjectTypeCompare((PetscObject)s->eps, EPSGD, &gd);
-  return lobpcg ? "LOBPCG" : gd ? "generalized Davidson" : type ? type : "eigensolver";
+  (void)PetscObjectTypeCompare((PetscObject)s->eps, EPSJD, &jd);
+  return lobpcg ? "LOBPCG" : gd ? "generalized Davidson" : jd ? "Jacobi-Davidson" : type ? type : "eigensolver";
 }
 
 /* EPSSolve with errors returned, not raised: LOBPCG breaks down when its
