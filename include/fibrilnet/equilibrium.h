@@ -163,7 +163,7 @@ PetscErrorCode FNLineSearchGetStats(SNESLineSearch ls, PetscInt *tried, PetscInt
 
 /* The lowest curvature of the energy: the smallest eigenvalue of a Hessian
    over free nodes, by LOBPCG preconditioned with a CHOLMOD factor or, when
-   chol is NULL, by generalized Davidson with the Newton solve's PETSc
+   chol is NULL, by Jacobi-Davidson with the Newton solve's PETSc
    preconditioner (either may be NULL: none), each call starting from the
    previous call's eigenvector. On a network over ranks (dist, else NULL)
    the eigensolver works on the ranks' shares: the distributed Hessian, its

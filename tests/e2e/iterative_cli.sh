@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The ramp with a PETSc preconditioner instead of the CHOLMOD factor
 # (petsc-options/solver-iterative.opts), end to end, on a 40-fibril network
-# of 1320 unknowns (generalized Davidson, not the dense eigensolver, checks
+# of 1320 unknowns (Jacobi-Davidson, not the dense eigensolver, checks
 # stability):
 # without breaking its curve is the CHOLMOD run's to 1e-6 and its lowest
 # curvatures agree; the preconditioner is rebuilt far less often than Newton
@@ -73,7 +73,7 @@ why="$why$(files_differing "$tmp/full" "$tmp/killed")"
 if [ -z "$why" ]; then echo "ok iterative_resume_same_files"; else echo "not ok iterative_resume_same_files: differs in$why"; fi
 
 # With GAMG the stability check converges to LAPACK's dense answer: on a
-# loosely packed network of 2328 unknowns, generalized Davidson converges
+# loosely packed network of 2328 unknowns, Jacobi-Davidson converges
 # where LOBPCG on one vector ran out of its 300 iterations.
 loose_network "$bin" "$tmp/loose.txt"
 # shellcheck disable=SC2086
