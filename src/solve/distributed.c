@@ -16,8 +16,9 @@
    so every rank goes on with the same numbers. The exact Hessian, for
    Newton's CG, the line search and the stability check, is spread the same
    way (FNDistributedPCHessian()): each rank assembles its rows at every
-   Newton iteration, and the serial operator those see multiplies by the
-   distributed matrix.
+   Newton iteration; Newton's CG and the line search see a serial operator
+   that multiplies by the distributed matrix, the check's eigensolver works
+   on the ranks' shares of it.
    With -pc_type bddc the preconditioner's matrix is instead a MATIS, the
    sum of each rank's own matrix of its own elements (those whose first free
    node is its own) over the nodes they touch: BDDC's Neumann problems are
