@@ -271,48 +271,37 @@ static PetscErrorCode Shift(FNDistributedPC d, Mat S, PetscReal *shift)
 static PetscErrorCode Slots(FNDistributedPC d, Mat S, const PetscInt *column, Mat M, PetscInt **slot)
 {
   const PetscInt *ia, *ja, *ia_d, *ja_d, *ia_o, *ja_o, *garray;
-  PetscInt        n, n_d, n_o, values = 0, first_column, last_column;
+  PetscInt        n, n_d, n_o, n_garray, values = 0, first_column, last_column;
   PetscBool       done, done_d, done_o;
   Mat             Md, Mo;
 
   PetscFunctionBeginUser;
   PetscCall(MatGetRowIJ(S, 0, PETSC_FALSE, PETSC_FALSE, &n, &ia, &ja, &done));
   PetscCall(MatMPIAIJGetSeqAIJ(M, &Md, &Mo, &garray));
+  PetscCall(MatGetSize(Mo, NULL, &n_garray));
   PetscCall(MatGetOwnershipRangeColumn(M, &first_column, &last_column));
   PetscCall(MatGetRowIJ(Md, 0, PETSC_FALSE, PETSC_FALSE, &n_d, &ia_d, &ja_d, &done_d));
   PetscCall(MatGetRowIJ(Mo, 0, PETSC_FALSE, PETSC_FALSE, &n_o, &ia_o, &ja_o, &done_o));
   PetscCheck(done && done_d && done_o, PETSC_COMM_SELF, PETSC_ERR_PLIB, "The Hessian's rows are not readable");
   for (PetscInt l = 0; l < d->n_owned; l++) values += ia[3 * d->owned[l] + 3] - ia[3 * d->owned[l]];
   PetscCall(PetscMalloc1(values, slot));
+  /* Both blocks' rows are sorted by their local columns (the off-diagonal
+     block's index garray, itself ascending). */
   for (PetscInt l = 0, v = 0; l < d->n_owned; l++)
     for (PetscInt k = 0; k < 3; k++) {
       const PetscInt row = 3 * d->owned[l] + k, r = 3 * l + k;
       for (PetscInt e = ia[row]; e < ia[row + 1]; e++, v++) {
-        const PetscInt c = column[v];
-        PetscInt       lo, hi;
-        /* Both blocks' rows are sorted (the off-diagonal one's by garray,
-           itself ascending): a bisection finds the column. */
-        if (c >= first_column && c < last_column) {
-          for (lo = ia_d[r], hi = ia_d[r + 1]; hi - lo > 1;) {
-            const PetscInt mid = (lo + hi) / 2;
-            if (ja_d[mid] > c - first_column)
-              hi = mid;
-            else
-              lo = mid;
-          }
-          PetscCheck(lo < ia_d[r + 1] && ja_d[lo] == c - first_column, PETSC_COMM_SELF, PETSC_ERR_PLIB, "Column %" PetscInt_FMT " missing from the distributed matrix's row", c);
-          (*slot)[v] = lo;
-        } else {
-          for (lo = ia_o[r], hi = ia_o[r + 1]; hi - lo > 1;) {
-            const PetscInt mid = (lo + hi) / 2;
-            if (garray[ja_o[mid]] > c)
-              hi = mid;
-            else
-              lo = mid;
-          }
-          PetscCheck(lo < ia_o[r + 1] && garray[ja_o[lo]] == c, PETSC_COMM_SELF, PETSC_ERR_PLIB, "Column %" PetscInt_FMT " missing from the distributed matrix's row", c);
-          (*slot)[v] = -1 - lo;
+        const PetscInt  c  = column[v];
+        PetscInt        at = -1, local = -1;
+        const PetscBool diag = (PetscBool)(c >= first_column && c < last_column);
+        if (diag)
+          PetscCall(PetscFindInt(c - first_column, ia_d[r + 1] - ia_d[r], ja_d + ia_d[r], &at));
+        else {
+          PetscCall(PetscFindInt(c, n_garray, garray, &local));
+          if (local >= 0) PetscCall(PetscFindInt(local, ia_o[r + 1] - ia_o[r], ja_o + ia_o[r], &at));
         }
+        PetscCheck(at >= 0, PETSC_COMM_SELF, PETSC_ERR_PLIB, "Column %" PetscInt_FMT " missing from the distributed matrix's row", c);
+        (*slot)[v] = diag ? ia_d[r] + at : -1 - (ia_o[r] + at);
       }
     }
   PetscCall(MatRestoreRowIJ(Mo, 0, PETSC_FALSE, PETSC_FALSE, &n_o, &ia_o, &ja_o, &done_o));

@@ -235,6 +235,16 @@ static const char *MethodName(FNStability s)
   return lobpcg ? "LOBPCG" : gd ? "generalized Davidson" : jd ? "Jacobi-Davidson" : type ? type : "eigensolver";
 }
 
+/* A random stream started afresh from -seed: the same numbers for every
+   solve, whatever solves came before. */
+static PetscErrorCode SeedAfresh(FNStability s, PetscRandom rng)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscRandomSetSeed(rng, (unsigned long)s->seed + 3000017UL));
+  PetscCall(PetscRandomSeed(rng));
+  PetscFunctionReturn(0);
+}
+
 /* EPSSolve with errors returned, not raised: LOBPCG breaks down when its
    search directions become dependent (a start that already is an
    eigenvector). SLEPc's random vectors (a start without a guess, a
@@ -250,8 +260,7 @@ static PetscErrorCode TrySolve(FNStability s, PetscBool *ok)
   PetscFunctionBeginUser;
   PetscCall(EPSGetBV(s->eps, &bv));
   PetscCall(BVGetRandomContext(bv, &rng));
-  PetscCall(PetscRandomSetSeed(rng, (unsigned long)s->seed + 3000017UL));
-  PetscCall(PetscRandomSeed(rng));
+  PetscCall(SeedAfresh(s, rng));
   PetscCall(PetscPushErrorHandler(PetscReturnErrorHandler, NULL));
   ierr = EPSSolve(s->eps);
   PetscCall(PetscPopErrorHandler());
@@ -292,8 +301,7 @@ PetscErrorCode FNStabilityLowest(FNStability s, Mat H, PetscReal *lambda, Vec v,
       PetscRandom rng;
       Vec         start;
       PetscCall(PetscRandomCreate(PETSC_COMM_SELF, &rng));
-      PetscCall(PetscRandomSetSeed(rng, (unsigned long)s->seed + 3000017UL));
-      PetscCall(PetscRandomSeed(rng));
+      PetscCall(SeedAfresh(s, rng));
       PetscCall(VecDuplicate(s->guess, &start));
       PetscCall(VecSetRandom(start, rng));
       PetscCall(FNDistributedPCToShare(s->dist, start, s->share));
